@@ -1,0 +1,81 @@
+"""Output channels: names users write in ``sensor.channels`` and what each one records.
+
+A channel is ``<body>.<quantity>``. Each maps to an observable of the integrator
+(see ``integrator.integrate``): a state entry, a derivative entry or a contact force.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import NamedTuple
+
+from .kernel import (
+    CAGE,
+    CONTACT_CAGE,
+    CONTACT_INNER,
+    CONTACT_OUTER,
+    INNER_RING,
+    N_CONTACT_COLUMNS,
+    OUTER_RING,
+    StateLayout,
+)
+
+STATE, DERIVATIVE, CONTACT, CONTACT_MAX = 0, 1, 2, 3
+
+_RING_QUANTITIES = {
+    "accel_x": ("acceleration", "m/s^2", "x"),
+    "accel_y": ("acceleration", "m/s^2", "y"),
+    "disp_x": ("displacement", "m", "x"),
+    "disp_y": ("displacement", "m", "y"),
+}
+_BALL_QUANTITIES = {
+    "inner_force_n": CONTACT_INNER,
+    "outer_force_n": CONTACT_OUTER,
+    "cage_force_n": CONTACT_CAGE,
+}
+_BALL = re.compile(r"^ball(\d+)\.(\w+)$")
+
+
+class Channel(NamedTuple):
+    name: str
+    quantity: str  # vocabulary of bearing-datasets: acceleration, displacement, force, speed
+    unit: str
+    axis: str  # x / y / none
+    body: str
+
+
+def parse_channel(name: str) -> Channel:
+    """Validate a channel name (``ValueError`` lists the allowed forms)."""
+    allowed = ("outer_ring.accel_x|accel_y|disp_x|disp_y, inner_ring.accel_x|accel_y|disp_x|"
+               "disp_y, cage.speed_hz, ball<j>.inner_force_n|outer_force_n|cage_force_n")
+    body, _, quantity = name.partition(".")
+    if body in ("outer_ring", "inner_ring") and quantity in _RING_QUANTITIES:
+        q, unit, axis = _RING_QUANTITIES[quantity]
+        return Channel(name, q, unit, axis, body)
+    if name == "cage.speed_hz":
+        return Channel(name, "speed", "Hz", "none", "cage")
+    match = _BALL.match(name)
+    if match and match.group(2) in _BALL_QUANTITIES:
+        return Channel(name, "force", "N", "radial", f"ball{match.group(1)}")
+    raise ValueError(f"unknown channel {name!r}; allowed: {allowed}")
+
+
+def observable(name: str, layout: StateLayout) -> tuple[int, int, float]:
+    """``(kind, index, scale)`` of a channel for the integrator; the recorded value times
+    ``scale`` is the channel in its unit."""
+    body, _, quantity = name.partition(".")
+    if body in ("outer_ring", "inner_ring"):
+        b = OUTER_RING if body == "outer_ring" else INNER_RING
+        k = 0 if quantity.endswith("x") else 1
+        if quantity.startswith("accel"):
+            return DERIVATIVE, layout.vel(b, k), 1.0
+        return STATE, layout.pos(b, k), 1.0
+    if name == "cage.speed_hz":
+        return STATE, layout.vel(CAGE, 2), 1.0 / (2 * 3.141592653589793)
+    match = _BALL.match(name)
+    if match:
+        j = int(match.group(1))
+        if j >= layout.n_balls:
+            raise ValueError(f"channel {name!r}: the bearing has balls 0..{layout.n_balls - 1}")
+        return CONTACT, j * N_CONTACT_COLUMNS + _BALL_QUANTITIES[match.group(2)], 1.0
+    raise ValueError(f"unknown channel {name!r}")

@@ -1,0 +1,292 @@
+"""Bearing geometry, catalogue, masses and rolling kinematics.
+
+Everything here is SI (metres, kilograms, hertz). The planar model works at a zero
+contact angle, so every kinematic formula takes ``cos(alpha) = 1`` unless an explicit
+contact angle is given (it is only used to report frequencies).
+
+Conventions (see ``../shared/physics/ORACLES.md`` O1-O2 for the numbers):
+
+* ``clearance_m`` is the *diametral* clearance ``Pd = d_o - d_i - 2 Dw`` (ISO 5753's
+  radial internal clearance, the total play). The per-side radial gap is ``Pd / 2``.
+* ``gamma = Dw cos(alpha) / dm``; the inner ring turns at ``fs``; the outer ring is fixed.
+
+References: T. A. Harris, M. N. Kotzalas, *Rolling Bearing Analysis*, 5th ed., ch. 2
+(geometry) and ch. 9 (kinematics).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+STEEL_YOUNG_MODULUS_PA = 207.5e9
+STEEL_POISSON_RATIO = 0.3
+STEEL_DENSITY_KG_M3 = 7850.0
+
+# Share of the catalogue mass taken by the cage (O1: a guess of 5 % for pressed steel).
+CAGE_MASS_SHARE = 0.05
+# Groove depth of the ring shoulders below the pitch circle, as a fraction of Dw; it sets
+# only how the catalogue ring mass is split between inner and outer ring (O1, +-15 %).
+SHOULDER_HEIGHT_FRACTION = 0.25
+
+
+@dataclass(frozen=True)
+class BearingGeometry:
+    """Internal geometry and material of a radial deep-groove ball bearing (SI units)."""
+
+    name: str
+    n_balls: int
+    ball_diameter_m: float
+    pitch_diameter_m: float
+    inner_groove_ratio: float  # groove radius / Dw, the ISO "f_i"
+    outer_groove_ratio: float
+    clearance_m: float  # diametral clearance Pd
+    bore_m: float
+    outer_diameter_m: float
+    width_m: float
+    young_modulus_pa: float = STEEL_YOUNG_MODULUS_PA
+    poisson_ratio: float = STEEL_POISSON_RATIO
+    density_kg_m3: float = STEEL_DENSITY_KG_M3
+    catalog_mass_kg: float | None = None
+    source: str = field(default="custom", compare=False)
+
+    # --- radii -------------------------------------------------------------------
+    @property
+    def ball_radius_m(self) -> float:
+        return 0.5 * self.ball_diameter_m
+
+    @property
+    def pitch_radius_m(self) -> float:
+        return 0.5 * self.pitch_diameter_m
+
+    @property
+    def inner_race_radius_m(self) -> float:
+        """Radius of the inner groove bottom: ``d_i / 2`` with ``d_i = dm - Dw - Pd/2``."""
+        return 0.5 * (self.pitch_diameter_m - self.ball_diameter_m - 0.5 * self.clearance_m)
+
+    @property
+    def outer_race_radius_m(self) -> float:
+        """Radius of the outer groove bottom: ``d_o / 2`` with ``d_o = dm + Dw + Pd/2``."""
+        return 0.5 * (self.pitch_diameter_m + self.ball_diameter_m + 0.5 * self.clearance_m)
+
+    @property
+    def gamma(self) -> float:
+        return self.ball_diameter_m / self.pitch_diameter_m
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def geometry_errors(g: BearingGeometry) -> list[tuple[str, str]]:
+    """Physically impossible geometry, as ``(field, message)`` pairs (empty if sound)."""
+    errors: list[tuple[str, str]] = []
+    sizes = {
+        "ball_diameter_mm": g.ball_diameter_m,
+        "pitch_diameter_mm": g.pitch_diameter_m,
+        "bore_mm": g.bore_m,
+        "outer_diameter_mm": g.outer_diameter_m,
+        "width_mm": g.width_m,
+    }
+    for key, value in sizes.items():
+        if not (math.isfinite(value) and value > 0):
+            errors.append((key, f"must be a finite size > 0, got {value * 1e3:g} mm"))
+    if errors:
+        return errors
+    if g.n_balls < 3:
+        errors.append(("n_balls", f"a bearing needs at least 3 balls, got {g.n_balls}"))
+    for key, f in (("inner_groove_ratio", g.inner_groove_ratio),
+                   ("outer_groove_ratio", g.outer_groove_ratio)):
+        if not (math.isfinite(f) and 0.5 < f < 0.6):
+            errors.append((key, f"groove radius / ball diameter must lie in (0.5, 0.6), got {f:g}"))
+    if not math.isfinite(g.clearance_m) or g.clearance_m < 0:
+        errors.append((
+            "clearance_um",
+            f"the diametral clearance must be >= 0 um, got {g.clearance_m * 1e6:g} um: the balls"
+            " would not fit between the races (interference is not modelled)",
+        ))
+    if g.inner_race_radius_m <= 0.5 * g.bore_m:
+        errors.append((
+            "ball_diameter_mm",
+            f"the inner groove (diameter {2e3 * g.inner_race_radius_m:.3f} mm) lies inside the"
+            f" bore ({g.bore_m * 1e3:g} mm): the balls do not fit between the races",
+        ))
+    if g.outer_race_radius_m >= 0.5 * g.outer_diameter_m:
+        errors.append((
+            "ball_diameter_mm",
+            f"the outer groove (diameter {2e3 * g.outer_race_radius_m:.3f} mm) lies outside the"
+            f" outer diameter ({g.outer_diameter_m * 1e3:g} mm): the balls do not fit",
+        ))
+    if g.n_balls >= 3:
+        chord = 2 * g.pitch_radius_m * math.sin(math.pi / g.n_balls)
+        if chord <= g.ball_diameter_m:
+            errors.append((
+                "n_balls",
+                f"{g.n_balls} balls of {g.ball_diameter_m * 1e3:g} mm overlap on a"
+                f" {g.pitch_diameter_m * 1e3:g} mm pitch circle (at most"
+                f" {int(math.pi / math.asin(min(1.0, g.ball_diameter_m / g.pitch_diameter_m)))})",
+            ))
+    for key, value, allowed in (
+        ("young_modulus_gpa", g.young_modulus_pa, "> 0"),
+        ("density_kg_m3", g.density_kg_m3, "> 0"),
+    ):
+        if not (math.isfinite(value) and value > 0):
+            errors.append((key, f"must be {allowed}, got {value:g}"))
+    if not (math.isfinite(g.poisson_ratio) and 0 <= g.poisson_ratio < 0.5):
+        errors.append(("poisson_ratio", f"must lie in [0, 0.5), got {g.poisson_ratio:g}"))
+    return errors
+
+
+# --- catalogue ---------------------------------------------------------------------
+_INCH = 25.4e-3
+
+CATALOG: dict[str, BearingGeometry] = {
+    # 6003: 17 x 35 x 10 mm (ISO 15 boundary dimensions). Internal geometry *inferred*:
+    # 10 balls of 3/16 in on a 26 mm pitch circle reproduce SKF's C0 = 3.25 kN through
+    # ISO 76 (ORACLES.md O1); neither the SKF catalogue nor the paper gives it. Groove
+    # ratios 0.52/0.53 are the usual deep-groove values. Pd = 10 um, inside ISO 5753 CN
+    # (3-18 um). Catalogue mass 0.039 kg (SKF).
+    "6003": BearingGeometry(
+        name="6003",
+        n_balls=10,
+        ball_diameter_m=3 / 16 * _INCH,
+        pitch_diameter_m=26.0e-3,
+        inner_groove_ratio=0.52,
+        outer_groove_ratio=0.53,
+        clearance_m=10e-6,
+        bore_m=17e-3,
+        outer_diameter_m=35e-3,
+        width_m=10e-3,
+        catalog_mass_kg=0.039,
+        source="ISO 15 boundary; internal geometry inferred from SKF C0 via ISO 76 (O1)",
+    ),
+    # 6205-2RS: the CWRU drive-end bearing. Case Western Reserve University Bearing Data
+    # Center, "Bearing information": 9 balls, Dw 0.3126 in, dm 1.537 in, 0.9843 x 2.0472 x
+    # 0.5906 in. Groove ratios assumed (0.52/0.53); Pd = 10 um inside CN (5-20 um).
+    # Catalogue mass 0.128 kg (SKF).
+    "6205-2RS": BearingGeometry(
+        name="6205-2RS",
+        n_balls=9,
+        ball_diameter_m=0.3126 * _INCH,
+        pitch_diameter_m=1.537 * _INCH,
+        inner_groove_ratio=0.52,
+        outer_groove_ratio=0.53,
+        clearance_m=10e-6,
+        bore_m=0.9843 * _INCH,
+        outer_diameter_m=2.0472 * _INCH,
+        width_m=0.5906 * _INCH,
+        catalog_mass_kg=0.128,
+        source="CWRU Bearing Data Center, drive-end bearing specifications",
+    ),
+}
+
+
+def catalog_names() -> list[str]:
+    return sorted(CATALOG)
+
+
+def lookup_bearing(name: str) -> BearingGeometry:
+    """Catalogue entry by designation (``6205`` also finds ``6205-2RS``)."""
+    key = str(name).strip().upper()
+    for known, geometry in CATALOG.items():
+        if key == known.upper() or key == known.split("-")[0].upper():
+            return geometry
+    raise KeyError(f"unknown bearing {name!r}; known bearings: {', '.join(catalog_names())}")
+
+
+# --- kinematics --------------------------------------------------------------------
+@dataclass(frozen=True)
+class KinematicFrequencies:
+    """Rolling-without-slip frequencies in Hz for a shaft speed ``shaft_hz``.
+
+    ``bsf`` is the ball spin frequency relative to the cage (not 2 x BSF).
+    """
+
+    shaft_hz: float
+    ftf: float
+    bpfo: float
+    bpfi: float
+    bsf: float
+
+    @property
+    def orders(self) -> dict[str, float]:
+        """The same frequencies in orders of the shaft speed."""
+        s = self.shaft_hz
+        return {"ftf": self.ftf / s, "bpfo": self.bpfo / s, "bpfi": self.bpfi / s,
+                "bsf": self.bsf / s}
+
+
+def kinematic_frequencies(
+    g: BearingGeometry, shaft_hz: float, contact_angle_rad: float = 0.0
+) -> KinematicFrequencies:
+    """FTF, BPFO, BPFI, BSF for a turning inner ring and a fixed outer ring.
+
+    Harris & Kotzalas (5th ed.) ch. 9: ``FTF = fs/2 (1 - gamma)``, ``BPFO = Z FTF``,
+    ``BPFI = Z (fs - FTF)``, ``BSF = fs dm / (2 Dw) (1 - gamma^2)`` with
+    ``gamma = Dw cos(alpha) / dm``.
+    """
+    gamma = g.gamma * math.cos(contact_angle_rad)
+    ftf = 0.5 * shaft_hz * (1.0 - gamma)
+    return KinematicFrequencies(
+        shaft_hz=shaft_hz,
+        ftf=ftf,
+        bpfo=g.n_balls * ftf,
+        bpfi=g.n_balls * (shaft_hz - ftf),
+        bsf=0.5 * shaft_hz * g.pitch_diameter_m / g.ball_diameter_m * (1.0 - gamma**2),
+    )
+
+
+# --- masses ------------------------------------------------------------------------
+@dataclass(frozen=True)
+class BodyInertia:
+    mass_kg: float
+    inertia_kg_m2: float  # polar moment about the bearing axis
+
+
+@dataclass(frozen=True)
+class BearingMasses:
+    ball: BodyInertia
+    inner_ring: BodyInertia
+    outer_ring: BodyInertia
+    cage: BodyInertia
+
+
+def _annulus(r_in: float, r_out: float, width: float, density: float) -> BodyInertia:
+    mass = density * math.pi * (r_out**2 - r_in**2) * width
+    return BodyInertia(mass, 0.5 * mass * (r_in**2 + r_out**2))
+
+
+def bearing_masses(g: BearingGeometry) -> BearingMasses:
+    """Masses and polar inertias from the geometry and the steel density.
+
+    Balls are exact (``rho pi Dw^3 / 6``, ``J = 2/5 m r^2``). Rings are annuli of the full
+    width with shoulders ``SHOULDER_HEIGHT_FRACTION * Dw`` from the pitch circle, rescaled
+    so rings + balls + cage make the catalogue mass when one is known (O1: +-15 %). The
+    cage is ``CAGE_MASS_SHARE`` of the catalogue mass (or of the ring mass if none is
+    known), on the pitch circle.
+    """
+    rb = g.ball_radius_m
+    ball_mass = g.density_kg_m3 * math.pi * g.ball_diameter_m**3 / 6.0
+    ball = BodyInertia(ball_mass, 0.4 * ball_mass * rb**2)
+    shoulder = SHOULDER_HEIGHT_FRACTION * g.ball_diameter_m
+    inner = _annulus(0.5 * g.bore_m, g.pitch_radius_m - shoulder, g.width_m, g.density_kg_m3)
+    outer = _annulus(g.pitch_radius_m + shoulder, 0.5 * g.outer_diameter_m, g.width_m,
+                     g.density_kg_m3)
+    if g.catalog_mass_kg:
+        cage_mass = CAGE_MASS_SHARE * g.catalog_mass_kg
+        rings = g.catalog_mass_kg - g.n_balls * ball_mass - cage_mass
+        scale = rings / (inner.mass_kg + outer.mass_kg)
+        if scale > 0:
+            inner = BodyInertia(inner.mass_kg * scale, inner.inertia_kg_m2 * scale)
+            outer = BodyInertia(outer.mass_kg * scale, outer.inertia_kg_m2 * scale)
+    else:
+        cage_mass = CAGE_MASS_SHARE * (inner.mass_kg + outer.mass_kg + g.n_balls * ball_mass)
+    cage = BodyInertia(cage_mass, cage_mass * g.pitch_radius_m**2)
+    return BearingMasses(ball=ball, inner_ring=inner, outer_ring=outer, cage=cage)
+
+
+def centrifugal_force_n(g: BearingGeometry, cage_speed_hz: float) -> float:
+    """Ball centrifugal force ``m_b (dm/2) omega_c^2`` on the pitch circle (O7)."""
+    ball_mass = g.density_kg_m3 * math.pi * g.ball_diameter_m**3 / 6.0
+    return ball_mass * g.pitch_radius_m * (2 * np.pi * cage_speed_hz) ** 2

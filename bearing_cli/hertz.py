@@ -1,0 +1,129 @@
+"""Hertzian point-contact stiffness of a ball on its races.
+
+A ball pressed on a race by ``Q`` approaches it by ``delta`` with ``Q = K delta^1.5``.
+``K`` follows from the principal curvatures of both bodies and their elastic constants;
+the exact solution needs the ellipticity ``kappa = a / b`` of the contact ellipse, the
+root of ``F(rho) = [(kappa^2 + 1) E(e) - 2 K(e)] / [(kappa^2 - 1) E(e)]`` with
+``e^2 = 1 - 1 / kappa^2`` (complete elliptic integrals of the first and second kind).
+
+References: T. A. Harris, M. N. Kotzalas, *Rolling Bearing Analysis* 5th ed., ch. 6;
+W. J. Anderson, D. E. Brewe, B. J. Hamrock (1977) as printed in Hamrock & Dowson,
+NASA TM-81691 (1981), ch. 3.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from scipy.optimize import brentq
+from scipy.special import ellipe, ellipk
+
+from .geometry import BearingGeometry
+
+
+@dataclass(frozen=True)
+class ContactCurvature:
+    """Principal curvatures (1/m) of a ball-race contact, Harris's sign convention."""
+
+    rho_11: float  # ball, rolling direction
+    rho_12: float  # ball, transverse
+    rho_21: float  # race, rolling direction (+ convex inner race, - concave outer race)
+    rho_22: float  # race groove, transverse (always concave: negative)
+
+    @property
+    def curvature_sum(self) -> float:
+        return self.rho_11 + self.rho_12 + self.rho_21 + self.rho_22
+
+    @property
+    def curvature_difference(self) -> float:
+        """``F(rho) = [(rho_11 - rho_12) + (rho_21 - rho_22)] / sum(rho)``."""
+        return ((self.rho_11 - self.rho_12) + (self.rho_21 - self.rho_22)) / self.curvature_sum
+
+
+def race_curvature(g: BearingGeometry, race: str) -> ContactCurvature:
+    """Curvatures of the ball on the ``"inner"`` or ``"outer"`` race (zero contact angle)."""
+    dw, gamma = g.ball_diameter_m, g.gamma
+    if race == "inner":
+        rho_21 = 2.0 / dw * gamma / (1.0 - gamma)
+        rho_22 = -1.0 / (g.inner_groove_ratio * dw)
+    elif race == "outer":
+        rho_21 = -2.0 / dw * gamma / (1.0 + gamma)
+        rho_22 = -1.0 / (g.outer_groove_ratio * dw)
+    else:
+        raise ValueError(f"race must be 'inner' or 'outer', got {race!r}")
+    return ContactCurvature(2.0 / dw, 2.0 / dw, rho_21, rho_22)
+
+
+def _ellipticity_exact(f_rho: float) -> float:
+    """Root ``kappa >= 1`` of Harris's ``F(rho)`` equation."""
+    if f_rho <= 1e-12:
+        return 1.0  # equal curvatures: a circular contact
+
+    def residual(kappa: float) -> float:
+        m = 1.0 - 1.0 / kappa**2
+        e_int, k_int = ellipe(m), ellipk(m)
+        return ((kappa**2 + 1.0) * e_int - 2.0 * k_int) / ((kappa**2 - 1.0) * e_int) - f_rho
+
+    return brentq(residual, 1.0 + 1e-9, 1e4, xtol=1e-14, rtol=1e-15)
+
+
+def _reduced_modulus(young_pa: float, poisson: float) -> float:
+    """``E' = E / (1 - nu^2)``, one body; both bodies equal gives ``2 / E'`` in Harris's sum."""
+    return young_pa / (1.0 - poisson**2)
+
+
+def hertz_constant_exact(curv: ContactCurvature, young_pa: float, poisson: float) -> float:
+    """``K`` (N/m^1.5) of ``Q = K delta^1.5`` from the exact elliptic solution (Harris ch. 6).
+
+    ``delta = delta* (sum rho / 2) (3 Q sum[(1 - nu^2)/E] / (2 sum rho))^(2/3)`` with
+    ``delta* = (2 K(e)/pi) (pi / (2 kappa^2 E(e)))^(1/3)``; both bodies of one steel.
+    """
+    sum_rho = curv.curvature_sum
+    kappa = _ellipticity_exact(curv.curvature_difference)
+    m = 1.0 - 1.0 / kappa**2
+    e_int, k_int = ellipe(m), ellipk(m)
+    delta_star = (2.0 * k_int / math.pi) * (math.pi / (2.0 * kappa**2 * e_int)) ** (1.0 / 3.0)
+    compliance = 2.0 / _reduced_modulus(young_pa, poisson)
+    # delta = C * Q^(2/3)  ->  K = C^(-3/2)
+    c = delta_star * (sum_rho / 2.0) * (3.0 * compliance / (2.0 * sum_rho)) ** (2.0 / 3.0)
+    return c ** (-1.5)
+
+
+def hertz_constant_brewe_hamrock(curv: ContactCurvature, young_pa: float,
+                                 poisson: float) -> float:
+    """``K`` (N/m^1.5) from the Brewe-Hamrock 1977 approximations (NASA TM-81691 ch. 3)."""
+    rx = 1.0 / (curv.rho_11 + curv.rho_21)
+    ry = 1.0 / (curv.rho_12 + curv.rho_22)
+    r_eq = 1.0 / curv.curvature_sum
+    # E' of the pair: 2 / E' = sum (1 - nu^2) / E  ->  E' = E / (1 - nu^2) for equal bodies
+    e_prime = _reduced_modulus(young_pa, poisson)
+    kappa = 1.0339 * (ry / rx) ** 0.636
+    e_int = 1.0003 + 0.5968 * rx / ry
+    k_int = 1.5277 + 0.6023 * math.log(ry / rx)
+    c = k_int * ((9.0 / (2.0 * e_int * r_eq)) * (1.0 / (math.pi * kappa * e_prime)) ** 2) ** (
+        1.0 / 3.0
+    )
+    return c ** (-1.5)
+
+
+def hertz_constant(g: BearingGeometry, race: str, method: str = "exact") -> float:
+    """``K`` (N/m^1.5) of the ball on its ``race`` ("inner" or "outer")."""
+    curv = race_curvature(g, race)
+    if method == "exact":
+        return hertz_constant_exact(curv, g.young_modulus_pa, g.poisson_ratio)
+    if method == "brewe-hamrock":
+        return hertz_constant_brewe_hamrock(curv, g.young_modulus_pa, g.poisson_ratio)
+    raise ValueError(f"method must be 'exact' or 'brewe-hamrock', got {method!r}")
+
+
+def series_constant(k_inner: float, k_outer: float) -> float:
+    """Both contacts of one ball in series: ``K_n = (K_i^(-2/3) + K_o^(-2/3))^(-3/2)``."""
+    return (k_inner ** (-2.0 / 3.0) + k_outer ** (-2.0 / 3.0)) ** -1.5
+
+
+def sphere_on_flat_constant(radius_m: float, young_pa: float, poisson: float,
+                            flat_young_pa: float, flat_poisson: float) -> float:
+    """``K = (4/3) E* sqrt(R)`` of a sphere on a flat (used for the cage pockets)."""
+    e_star = 1.0 / ((1 - poisson**2) / young_pa + (1 - flat_poisson**2) / flat_young_pa)
+    return 4.0 / 3.0 * e_star * math.sqrt(radius_m)

@@ -1,0 +1,435 @@
+"""Right-hand side of the planar multibody ball-bearing model (compiled with numba).
+
+State layout (documented here once; ``StateLayout`` gives the indices by name)
+-----------------------------------------------------------------------------
+Bodies, in this order: ``0`` inner ring, ``1`` outer ring, ``2`` cage, ``3 + j`` ball
+``j`` (``j = 0 .. Z-1``). Each body has three planar degrees of freedom ``x, y, phi``
+(metres, metres, radians) in the fixed frame whose origin is the nominal bearing centre,
+so there are ``n_dof = 3 (Z + 3)`` of them (the paper's eq. (1)). The state vector is
+``y = [q, q']``: ``q[3 b + k]`` with ``k = 0, 1, 2`` for x, y, phi of body ``b``, then the
+velocities in the same order from index ``n_dof``.
+
+The inner ring's rotation is prescribed (shaft speed plus a constant acceleration for a
+ramp): its ``phi''`` is set, not computed. Every other DoF obeys
+``m q'' = f_support + f_contact + f_external``, with a Kelvin-Voigt spring-damper to
+ground on each DoF (zero stiffness or damping allowed), gravity, a static radial load
+and a rotating unbalance on the inner ring.
+
+Contacts
+--------
+* Ball-race (inner and outer): Hertz point contact ``Q = K delta^1.5`` with
+  Hunt-Crossley damping ``Q = K delta^1.5 (1 + chi delta')``, clipped at zero so a
+  contact never pulls. Hunt & Crossley (1975), ASME J. Appl. Mech. 42:440.
+* Traction: a regularised Coulomb law in the slip *ratio*
+  ``s = v_slip / u_entrainment``: ``mu(s) = mu_max s / sqrt(s^2 + s0^2)``. It has the
+  shape of an EHL traction curve (linear at small slip, saturating at a few per cent),
+  and unlike smoothing over a slip *velocity* it keeps the spin equations' time
+  constants near ``m s0 u / (mu N)`` (~1e-5 s here) instead of ~1e-7 s.
+* Ball-cage: each pocket is a circle of radial play ``pocket_clearance`` about its
+  centre on the pitch circle; contact is Hertzian (sphere on flat) with the same
+  damping law. The cage is ball-guided.
+
+Surfaces (hooks for the fault models)
+-------------------------------------
+Surface ``0`` is the outer race (angle in the outer ring's frame), ``1`` the inner race
+(inner ring frame), ``2 + j`` ball ``j`` (ball frame). Each can carry
+* a radius deviation ``dr(theta)`` from a periodic table with its slope (cubic Hermite
+  interpolation); ``dr > 0`` enlarges the radius of that surface. Its rate enters the
+  contact damping.
+* local gaps (material removed over an angular window, to a depth);
+* stiffness windows (``K`` multiplied by a factor while a contact lies in a window);
+* edge elements: small circles attached to a race (they touch balls) or to a ball (they
+  touch the races), for the rounded edges of a local defect.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+TWO_PI = 2.0 * np.pi
+
+# Surfaces in the fault arrays.
+OUTER_RACE = 0
+INNER_RACE = 1
+FIRST_BALL = 2
+
+# Bodies.
+INNER_RING = 0
+OUTER_RING = 1
+CAGE = 2
+FIRST_BALL_BODY = 3
+
+# Columns of the per-ball contact output (``contact_out[j, column]``).
+CONTACT_INNER, CONTACT_OUTER, CONTACT_CAGE, SLIP_INNER, SLIP_OUTER = range(5)
+N_CONTACT_COLUMNS = 5
+
+
+class KernelParams(NamedTuple):
+    """Everything the right-hand side needs, by name (SI units)."""
+
+    n_balls: int
+    ball_radius_m: float
+    pitch_radius_m: float
+    inner_race_radius_m: float
+    outer_race_radius_m: float
+    inner_hertz_n_m15: float
+    outer_hertz_n_m15: float
+    hunt_crossley_s_m: float  # chi in Q = K d^1.5 (1 + chi d')
+    traction_coefficient: float  # mu_max
+    traction_slip_ratio: float  # s0, slip ratio at which mu reaches 1/sqrt(2) mu_max
+    traction_min_speed_m_s: float  # floor of the entrainment speed in the slip ratio
+    pocket_clearance_m: float  # radial play of a ball in its pocket
+    pocket_hertz_n_m15: float
+    pocket_cos: np.ndarray  # (Z,) cos(2 pi j / Z)
+    pocket_sin: np.ndarray
+    inv_mass: np.ndarray  # (n_dof,) 1/m or 1/J; 0 for the prescribed inner-ring rotation
+    mass: np.ndarray  # (n_dof,) m or J
+    support_stiffness: np.ndarray  # (n_dof,) N/m or N m/rad, to ground
+    support_damping: np.ndarray  # (n_dof,) N s/m or N m s/rad
+    gravity_x_m_s2: float
+    gravity_y_m_s2: float
+    load_x_n: float  # static radial load on the inner ring
+    load_y_n: float
+    unbalance_n: float  # rotating force on the inner ring, turning with its phi
+    unbalance_phase_rad: float
+    shaft_accel_rad_s2: float  # prescribed inner ring angular acceleration
+    # surfaces: profile tables (n_surfaces, n_table), 0 rows when none
+    profile_on: np.ndarray  # (n_surfaces,) 1 where a deviation table applies
+    profile_value_m: np.ndarray  # (n_surfaces, n_table)
+    profile_slope_m_rad: np.ndarray  # (n_surfaces, n_table) d(dr)/d(theta)
+    # local gaps: one row each
+    gap_surface: np.ndarray  # (n_gaps,) int
+    gap_center_rad: np.ndarray
+    gap_half_width_rad: np.ndarray
+    gap_depth_m: np.ndarray
+    # stiffness windows
+    window_surface: np.ndarray  # (n_windows,) int: 0 outer race, 1 inner race
+    window_center_rad: np.ndarray
+    window_half_width_rad: np.ndarray
+    window_factor: np.ndarray
+    # edge elements
+    edge_body: np.ndarray  # (n_edges,) int body index: 0 inner ring, 1 outer ring, 3+j ball
+    edge_angle_rad: np.ndarray  # angle of the element centre in its body's frame
+    edge_center_radius_m: np.ndarray  # distance of the element centre from the body centre
+    edge_radius_m: np.ndarray
+    edge_hertz_n_m15: np.ndarray
+    need_angles: bool  # any profile, gap or window: contact angles must be computed
+
+
+class StateLayout(NamedTuple):
+    n_balls: int
+
+    @property
+    def n_bodies(self) -> int:
+        return self.n_balls + 3
+
+    @property
+    def n_dof(self) -> int:
+        return 3 * self.n_bodies
+
+    @property
+    def n_state(self) -> int:
+        return 2 * self.n_dof
+
+    def pos(self, body: int, k: int) -> int:
+        """Index of coordinate ``k`` (0 x, 1 y, 2 phi) of ``body`` in the state."""
+        return 3 * body + k
+
+    def vel(self, body: int, k: int) -> int:
+        return self.n_dof + 3 * body + k
+
+
+@njit(cache=True, inline="always")
+def _wrap(angle):
+    """Angle in [0, 2 pi)."""
+    a = angle % TWO_PI
+    return a + TWO_PI if a < 0.0 else a
+
+
+@njit(cache=True, inline="always")
+def _in_window(theta, center, half_width):
+    d = (theta - center + np.pi) % TWO_PI - np.pi
+    return -half_width <= d <= half_width
+
+
+@njit(cache=True)
+def surface_deviation(p, surface, theta):
+    """Radius deviation (m) and its slope (m/rad) of ``surface`` at body-frame ``theta``.
+
+    Cubic Hermite interpolation in the periodic table, plus the depth of any gap there
+    (a gap removes material: the outer race's radius grows, the others' shrink).
+    """
+    dev = 0.0
+    slope = 0.0
+    if p.profile_on[surface] != 0:
+        n = p.profile_value_m.shape[1]
+        step = TWO_PI / n
+        u = _wrap(theta) / step
+        i = int(u)
+        if i >= n:
+            i = n - 1
+        f = u - i
+        i1 = i + 1 if i + 1 < n else 0
+        v0 = p.profile_value_m[surface, i]
+        v1 = p.profile_value_m[surface, i1]
+        s0 = p.profile_slope_m_rad[surface, i] * step
+        s1 = p.profile_slope_m_rad[surface, i1] * step
+        f2 = f * f
+        f3 = f2 * f
+        dev = ((2 * f3 - 3 * f2 + 1) * v0 + (f3 - 2 * f2 + f) * s0
+               + (-2 * f3 + 3 * f2) * v1 + (f3 - f2) * s1)
+        slope = ((6 * f2 - 6 * f) * v0 + (3 * f2 - 4 * f + 1) * s0
+                 + (-6 * f2 + 6 * f) * v1 + (3 * f2 - 2 * f) * s1) / step
+    for g in range(p.gap_surface.shape[0]):
+        if p.gap_surface[g] == surface and _in_window(
+            theta, p.gap_center_rad[g], p.gap_half_width_rad[g]
+        ):
+            dev += p.gap_depth_m[g] if surface == OUTER_RACE else -p.gap_depth_m[g]
+    return dev, slope
+
+
+@njit(cache=True, inline="always")
+def _stiffness_factor(p, surface, theta):
+    factor = 1.0
+    for w in range(p.window_surface.shape[0]):
+        if p.window_surface[w] == surface and _in_window(
+            theta, p.window_center_rad[w], p.window_half_width_rad[w]
+        ):
+            factor *= p.window_factor[w]
+    return factor
+
+
+@njit(cache=True, inline="always")
+def _normal_force(k_hertz, delta, delta_rate, chi):
+    """Hertz with Hunt-Crossley damping, never pulling."""
+    f = k_hertz * delta * np.sqrt(delta) * (1.0 + chi * delta_rate)
+    return f if f > 0.0 else 0.0
+
+
+@njit(cache=True, inline="always")
+def _traction(p, slip, u_sum, normal):
+    """Tangential force on the ball (along +t) opposing the slip, and the slip ratio."""
+    ue = 0.5 * abs(u_sum)
+    if ue < p.traction_min_speed_m_s:
+        ue = p.traction_min_speed_m_s
+    s = slip / ue
+    s0 = p.traction_slip_ratio
+    return -p.traction_coefficient * normal * s / np.sqrt(s * s + s0 * s0), s
+
+
+@njit(cache=True)
+def rhs(t, y, p, dydt, contact_out):
+    """Fill ``dydt`` with the time derivative of state ``y``; ``contact_out[j]`` with the
+    inner, outer and pocket normal forces of ball ``j`` (N) and its two slip ratios."""
+    z = p.n_balls
+    nd = 3 * (z + 3)
+    rb = p.ball_radius_m
+    chi = p.hunt_crossley_s_m
+    acc = dydt[nd:]
+    for k in range(nd):
+        dydt[k] = y[nd + k]
+        acc[k] = -p.support_stiffness[k] * y[k] - p.support_damping[k] * y[nd + k]
+    for b in range(z + 3):
+        acc[3 * b] += p.mass[3 * b] * p.gravity_x_m_s2
+        acc[3 * b + 1] += p.mass[3 * b + 1] * p.gravity_y_m_s2
+
+    ix, iy, iphi = y[0], y[1], y[2]
+    ivx, ivy, iw = y[nd], y[nd + 1], y[nd + 2]
+    ox, oy, ophi = y[3], y[4], y[5]
+    ovx, ovy, ow = y[nd + 3], y[nd + 4], y[nd + 5]
+    cx, cy, cphi = y[6], y[7], y[8]
+    cvx, cvy, cw = y[nd + 6], y[nd + 7], y[nd + 8]
+
+    un_angle = iphi + p.unbalance_phase_rad
+    acc[0] += p.load_x_n + p.unbalance_n * np.cos(un_angle)
+    acc[1] += p.load_y_n + p.unbalance_n * np.sin(un_angle)
+
+    cos_c = np.cos(cphi)
+    sin_c = np.sin(cphi)
+    ri = p.inner_race_radius_m
+    ro = p.outer_race_radius_m
+    rm = p.pitch_radius_m
+    n_edges = p.edge_body.shape[0]
+
+    for j in range(z):
+        bb = 3 * (3 + j)
+        bx, by, bphi = y[bb], y[bb + 1], y[bb + 2]
+        bvx, bvy, bw = y[nd + bb], y[nd + bb + 1], y[nd + bb + 2]
+        fbx = 0.0
+        fby = 0.0
+        tb = 0.0
+
+        # --- outer race: n points from the outer ring centre to the ball -------------
+        dx = bx - ox
+        dy = by - oy
+        d = np.sqrt(dx * dx + dy * dy)
+        nx = dx / d
+        ny = dy / d
+        tx = -ny
+        ty = nx
+        rvx = bvx - ovx
+        rvy = bvy - ovy
+        vt = rvx * tx + rvy * ty
+        delta = d + rb - ro
+        delta_rate = rvx * nx + rvy * ny
+        k_o = p.outer_hertz_n_m15
+        if p.need_angles:
+            ang = np.arctan2(ny, nx)
+            dev, slope = surface_deviation(p, OUTER_RACE, ang - ophi)
+            devb, slopeb = surface_deviation(p, FIRST_BALL + j, ang - bphi)
+            delta += devb - dev
+            delta_rate += slopeb * (vt / d - bw) - slope * (vt / d - ow)
+            k_o *= _stiffness_factor(p, OUTER_RACE, ang - ophi)
+        q_o = 0.0
+        s_o = 0.0
+        if delta > 0.0:
+            q_o = _normal_force(k_o, delta, delta_rate, chi)
+            u_ball = rb * bw
+            u_race = ro * ow - vt
+            ft, s_o = _traction(p, u_ball - u_race, u_ball + u_race, q_o)
+            fx = -q_o * nx + ft * tx
+            fy = -q_o * ny + ft * ty
+            fbx += fx
+            fby += fy
+            tb += rb * ft
+            acc[3] -= fx
+            acc[4] -= fy
+            acc[5] -= ro * ft
+
+        # --- inner race: n points from the inner ring centre to the ball -------------
+        dx = bx - ix
+        dy = by - iy
+        d = np.sqrt(dx * dx + dy * dy)
+        nx = dx / d
+        ny = dy / d
+        tx = -ny
+        ty = nx
+        rvx = bvx - ivx
+        rvy = bvy - ivy
+        vt = rvx * tx + rvy * ty
+        delta = ri + rb - d
+        delta_rate = -(rvx * nx + rvy * ny)
+        k_i = p.inner_hertz_n_m15
+        if p.need_angles:
+            ang = np.arctan2(ny, nx)
+            dev, slope = surface_deviation(p, INNER_RACE, ang - iphi)
+            devb, slopeb = surface_deviation(p, FIRST_BALL + j, ang + np.pi - bphi)
+            delta += dev + devb
+            delta_rate += slope * (vt / d - iw) + slopeb * (vt / d - bw)
+            k_i *= _stiffness_factor(p, INNER_RACE, ang - iphi)
+        q_i = 0.0
+        s_i = 0.0
+        if delta > 0.0:
+            q_i = _normal_force(k_i, delta, delta_rate, chi)
+            u_ball = -rb * bw
+            u_race = ri * iw - vt
+            ft, s_i = _traction(p, u_ball - u_race, u_ball + u_race, q_i)
+            fx = q_i * nx + ft * tx
+            fy = q_i * ny + ft * ty
+            fbx += fx
+            fby += fy
+            tb -= rb * ft
+            acc[0] -= fx
+            acc[1] -= fy
+            acc[2] -= ri * ft  # reaction torque; the ring's rotation is prescribed
+
+        # --- cage pocket ---------------------------------------------------------------
+        pc = cos_c * p.pocket_cos[j] - sin_c * p.pocket_sin[j]
+        ps = sin_c * p.pocket_cos[j] + cos_c * p.pocket_sin[j]
+        px = cx + rm * pc
+        py = cy + rm * ps
+        ex = bx - px
+        ey = by - py
+        e = np.sqrt(ex * ex + ey * ey)
+        q_c = 0.0
+        delta = e - p.pocket_clearance_m
+        if delta > 0.0:
+            nx = ex / e
+            ny = ey / e
+            pvx = cvx - cw * rm * ps
+            pvy = cvy + cw * rm * pc
+            delta_rate = (bvx - pvx) * nx + (bvy - pvy) * ny
+            q_c = _normal_force(p.pocket_hertz_n_m15, delta, delta_rate, chi)
+            fbx -= q_c * nx
+            fby -= q_c * ny
+            acc[6] += q_c * nx
+            acc[7] += q_c * ny
+            acc[8] += rm * (pc * q_c * ny - ps * q_c * nx)
+
+        # --- edge elements of local defects ---------------------------------------------
+        for m in range(n_edges):
+            body = p.edge_body[m]
+            if body == OUTER_RING or body == INNER_RING:
+                rx0, ry0 = (ox, oy) if body == OUTER_RING else (ix, iy)
+                phi0 = ophi if body == OUTER_RING else iphi
+                a = p.edge_angle_rad[m] + phi0
+                exm = rx0 + p.edge_center_radius_m[m] * np.cos(a)
+                eym = ry0 + p.edge_center_radius_m[m] * np.sin(a)
+                gx = bx - exm
+                gy = by - eym
+                g = np.sqrt(gx * gx + gy * gy)
+                delta = rb + p.edge_radius_m[m] - g
+                if delta > 0.0:
+                    nx = gx / g
+                    ny = gy / g
+                    w0 = ow if body == OUTER_RING else iw
+                    vx0 = (ovx if body == OUTER_RING else ivx) - w0 * (eym - ry0)
+                    vy0 = (ovy if body == OUTER_RING else ivy) + w0 * (exm - rx0)
+                    delta_rate = -((bvx - vx0) * nx + (bvy - vy0) * ny)
+                    q_e = _normal_force(p.edge_hertz_n_m15[m], delta, delta_rate, chi)
+                    fbx += q_e * nx
+                    fby += q_e * ny
+                    base = 3 * body
+                    acc[base] -= q_e * nx
+                    acc[base + 1] -= q_e * ny
+                    acc[base + 2] -= (exm - rx0) * (-q_e * ny) - (eym - ry0) * (-q_e * nx)
+            elif body == FIRST_BALL_BODY + j:
+                # element on this ball: it touches the outer and the inner race
+                a = p.edge_angle_rad[m] + bphi
+                exm = bx + p.edge_center_radius_m[m] * np.cos(a)
+                eym = by + p.edge_center_radius_m[m] * np.sin(a)
+                lever_x = exm - bx
+                lever_y = eym - by
+                evx = bvx - bw * lever_y
+                evy = bvy + bw * lever_x
+                for race in range(2):
+                    rx0, ry0 = (ox, oy) if race == 0 else (ix, iy)
+                    vx0, vy0 = (ovx, ovy) if race == 0 else (ivx, ivy)
+                    gx = exm - rx0
+                    gy = eym - ry0
+                    g = np.sqrt(gx * gx + gy * gy)
+                    nx = gx / g
+                    ny = gy / g
+                    if race == 0:
+                        delta = g + p.edge_radius_m[m] - ro
+                        sign = -1.0  # the outer race pushes the element inwards
+                    else:
+                        delta = ri + p.edge_radius_m[m] - g
+                        sign = 1.0
+                    if delta > 0.0:
+                        delta_rate = -sign * ((evx - vx0) * nx + (evy - vy0) * ny)
+                        q_e = _normal_force(p.edge_hertz_n_m15[m], delta, delta_rate, chi)
+                        fx = sign * q_e * nx
+                        fy = sign * q_e * ny
+                        fbx += fx
+                        fby += fy
+                        tb += lever_x * fy - lever_y * fx
+                        base = 3 * (OUTER_RING if race == 0 else INNER_RING)
+                        acc[base] -= fx
+                        acc[base + 1] -= fy
+
+        acc[bb] += fbx
+        acc[bb + 1] += fby
+        acc[bb + 2] += tb
+        contact_out[j, CONTACT_INNER] = q_i
+        contact_out[j, CONTACT_OUTER] = q_o
+        contact_out[j, CONTACT_CAGE] = q_c
+        contact_out[j, SLIP_INNER] = s_i
+        contact_out[j, SLIP_OUTER] = s_o
+
+    for k in range(nd):
+        acc[k] *= p.inv_mass[k]
+    acc[2] = p.shaft_accel_rad_s2  # prescribed shaft rotation

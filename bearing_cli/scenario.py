@@ -1,0 +1,316 @@
+"""Scenario files: the pydantic v2 schema of one simulated run, and YAML loading.
+
+Every field carries its unit in its name (``shaft_speed_hz``, ``width_mm``) or in its
+description; extra keys are refused everywhere. ``load_scenario`` turns any problem with
+a file (YAML syntax, unknown keys, wrong types, impossible geometry) into a
+``ScenarioError`` that names the file, the field and what is allowed.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from .faults import FaultSpec
+from .geometry import BearingGeometry, catalog_names, geometry_errors, lookup_bearing
+
+
+class ScenarioError(ValueError):
+    """A scenario that cannot be run, with a message meant for the user's screen."""
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", validate_default=True)
+
+
+PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+NonNegFloat = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
+
+
+class BearingSpec(_Model):
+    """A catalogue bearing (``catalog``) with optional overrides, or a custom geometry."""
+
+    catalog: str | None = Field(None, description="catalogue designation, e.g. 6003, 6205-2RS")
+    name: str | None = Field(None, description="name of a custom bearing")
+    n_balls: int | None = Field(None, ge=1, le=100, description="number of balls Z")
+    ball_diameter_mm: float | None = Field(None, description="ball diameter Dw, mm")
+    pitch_diameter_mm: float | None = Field(None, description="pitch diameter dm, mm")
+    inner_groove_ratio: float | None = Field(None, description="inner groove radius / Dw")
+    outer_groove_ratio: float | None = Field(None, description="outer groove radius / Dw")
+    clearance_um: float | None = Field(
+        None, description="diametral clearance Pd = d_o - d_i - 2 Dw (ISO radial clearance), um"
+    )
+    bore_mm: float | None = Field(None, description="bore diameter d, mm")
+    outer_diameter_mm: float | None = Field(None, description="outer diameter D, mm")
+    width_mm: float | None = Field(None, description="width B, mm")
+    young_modulus_gpa: float | None = Field(None, description="Young's modulus of the steel, GPa")
+    poisson_ratio: float | None = Field(None, description="Poisson's ratio")
+    density_kg_m3: float | None = Field(None, description="density, kg/m^3")
+    catalog_mass_kg: float | None = Field(
+        None, description="total bearing mass used to scale the ring masses, kg"
+    )
+
+    @field_validator("catalog")
+    @classmethod
+    def _known(cls, value):
+        if value is None:
+            return value
+        try:
+            return lookup_bearing(value).name
+        except KeyError:
+            raise ValueError(
+                f"unknown bearing {value!r}; known bearings: {', '.join(catalog_names())}"
+            ) from None
+
+    def resolve(self) -> BearingGeometry:
+        """The geometry in SI units (raises ``ValueError`` with the field in the text)."""
+        overrides = self.model_dump(exclude_none=True, exclude={"catalog"})
+        if self.catalog is not None:
+            base = lookup_bearing(self.catalog).to_dict()
+        else:
+            required = ["n_balls", "ball_diameter_mm", "pitch_diameter_mm", "bore_mm",
+                        "outer_diameter_mm", "width_mm"]
+            missing = [k for k in required if k not in overrides]
+            if missing:
+                raise ValueError(
+                    f"a custom bearing needs {', '.join(missing)} (or give `catalog:` one of"
+                    f" {', '.join(catalog_names())})"
+                )
+            base = {"name": "custom", "inner_groove_ratio": 0.52, "outer_groove_ratio": 0.53,
+                    "clearance_m": 10e-6, "source": "custom geometry from the scenario"}
+        mm = {"ball_diameter_mm": "ball_diameter_m", "pitch_diameter_mm": "pitch_diameter_m",
+              "bore_mm": "bore_m", "outer_diameter_mm": "outer_diameter_m",
+              "width_mm": "width_m"}
+        for key, value in overrides.items():
+            if key in mm:
+                base[mm[key]] = value * 1e-3
+            elif key == "clearance_um":
+                base["clearance_m"] = value * 1e-6
+            elif key == "young_modulus_gpa":
+                base["young_modulus_pa"] = value * 1e9
+            else:
+                base[key] = value
+        geometry = BearingGeometry(**base)
+        errors = geometry_errors(geometry)
+        if errors:
+            raise ValueError("; ".join(f"{field}: {msg}" for field, msg in errors))
+        return geometry
+
+
+class GravitySpec(_Model):
+    enabled: bool = Field(True, description="in-plane gravity on every body")
+    acceleration_m_s2: NonNegFloat = 9.81
+    direction_deg: FiniteFloat = Field(
+        270.0, description="direction gravity points to, degrees from +x (270: -y, down)"
+    )
+
+
+class OperatingSpec(_Model):
+    shaft_speed_hz: PositiveFloat = Field(description="inner ring (shaft) speed, Hz")
+    shaft_speed_end_hz: PositiveFloat | None = Field(
+        None, description="speed at the end of the record for a linear ramp, Hz"
+    )
+    radial_load_n: NonNegFloat = Field(0.0, description="static radial load on the inner ring, N")
+    radial_load_direction_deg: FiniteFloat = Field(
+        270.0, description="direction of the radial load on the inner ring, degrees from +x"
+    )
+    unbalance_n: NonNegFloat = Field(0.0, description="rotating unbalance force at 1x, N")
+    unbalance_phase_deg: FiniteFloat = Field(0.0, description="unbalance phase at t = 0, degrees")
+    gravity: GravitySpec = Field(default_factory=GravitySpec)
+
+    @field_validator("shaft_speed_hz", "shaft_speed_end_hz")
+    @classmethod
+    def _speed_range(cls, value):
+        if value is not None and value > 3000:
+            raise ValueError(f"{value:g} Hz is above the 3000 Hz (180 000 rpm) this model covers")
+        return value
+
+
+class SupportSpec(_Model):
+    """Kelvin-Voigt spring-damper from a body to ground, per degree of freedom."""
+
+    stiffness_x_n_per_m: NonNegFloat = 0.0
+    stiffness_y_n_per_m: NonNegFloat = 0.0
+    stiffness_rot_n_m_per_rad: NonNegFloat = 0.0
+    damping_x_n_s_per_m: NonNegFloat = 0.0
+    damping_y_n_s_per_m: NonNegFloat = 0.0
+    damping_rot_n_m_s_per_rad: NonNegFloat = 0.0
+
+
+class BodySpec(_Model):
+    mass_kg: PositiveFloat | None = Field(None, description="mass; default from the geometry")
+    inertia_kg_m2: PositiveFloat | None = Field(
+        None, description="polar moment of inertia; default from the geometry"
+    )
+    support: SupportSpec = Field(default_factory=SupportSpec)
+
+
+def _housing() -> BodySpec:
+    # 20 g outer ring on 5.7e7 N/m: the ring-on-support resonance at 8.5 kHz, inside the
+    # 7-10 kHz band the paper measured (ORACLES O8); damping ratio about 5 %.
+    return BodySpec(support=SupportSpec(
+        stiffness_x_n_per_m=5.7e7, stiffness_y_n_per_m=5.7e7, stiffness_rot_n_m_per_rad=100.0,
+        damping_x_n_s_per_m=100.0, damping_y_n_s_per_m=100.0, damping_rot_n_m_s_per_rad=5e-3))
+
+
+def _cage() -> BodySpec:
+    # Free cage; a small drag torque stands for oil and air drag.
+    return BodySpec(support=SupportSpec(damping_rot_n_m_s_per_rad=1e-6))
+
+
+class ContactSpec(_Model):
+    hertz_method: Literal["exact", "brewe-hamrock"] = "exact"
+    damping_s_per_m: NonNegFloat = Field(
+        0.2, description="Hunt-Crossley coefficient chi in Q = K d^1.5 (1 + chi d'), s/m"
+    )
+    traction_coefficient: NonNegFloat = Field(
+        0.08, description="largest traction coefficient of the ball-race contacts"
+    )
+    traction_slip_ratio: PositiveFloat = Field(
+        0.02, description="slip ratio at which traction reaches 71 % of its largest value"
+    )
+    cage_pocket_clearance_mm: PositiveFloat = Field(
+        0.1, description="radial play of a ball in its cage pocket, mm"
+    )
+    cage_young_modulus_gpa: PositiveFloat = Field(207.5, description="cage material, GPa")
+
+
+class StructureSpec(_Model):
+    inner_ring: BodySpec = Field(default_factory=BodySpec, description="ring and shaft")
+    outer_ring: BodySpec = Field(default_factory=_housing, description="ring on its housing")
+    cage: BodySpec = Field(default_factory=_cage)
+    contact: ContactSpec = Field(default_factory=ContactSpec)
+
+
+CHANNEL_HELP = (
+    "outer_ring.accel_x|y, inner_ring.accel_x|y (m/s^2), outer_ring.disp_x|y, "
+    "inner_ring.disp_x|y (m), cage.speed_hz, ball<j>.inner_force_n|outer_force_n|cage_force_n"
+)
+
+
+class NoiseSpec(_Model):
+    accel_rms_m_s2: NonNegFloat = Field(0.0, description="white sensor noise on accel channels")
+    disp_rms_m: NonNegFloat = Field(0.0, description="white noise on displacement channels")
+
+
+class SensorSpec(_Model):
+    sample_rate_hz: Annotated[float, Field(ge=1000, le=1e6)] = 100_000.0
+    channels: list[str] = Field(
+        default_factory=lambda: ["outer_ring.accel_x", "outer_ring.accel_y"],
+        description=CHANNEL_HELP,
+    )
+    noise: NoiseSpec = Field(default_factory=NoiseSpec)
+
+    @field_validator("channels")
+    @classmethod
+    def _channels(cls, value):
+        from .channels import parse_channel
+
+        if not value:
+            raise ValueError("at least one channel is needed")
+        for name in value:
+            parse_channel(name)  # raises ValueError naming the allowed channels
+        if len(set(value)) != len(value):
+            raise ValueError("channels are listed twice")
+        return value
+
+
+class SimulationSpec(_Model):
+    duration_s: Annotated[float, Field(gt=0, le=100)] = Field(
+        description="length of the record, s"
+    )
+    warmup_s: Annotated[float, Field(ge=0, le=10)] = Field(
+        0.01, description="simulated before the record starts and dropped, s"
+    )
+    rtol: Annotated[float, Field(ge=1e-10, le=1e-2)] = Field(
+        1e-5, description="relative tolerance of the integrator (absolute ones scale with it)"
+    )
+    oversampling: Annotated[int, Field(ge=2, le=16)] = Field(
+        4, description="integrator output rate / sample rate, before the anti-alias FIR"
+    )
+    max_step_s: Annotated[float, Field(gt=0, le=1e-3)] = Field(
+        2e-5, description="largest integrator step, s"
+    )
+
+
+class Scenario(_Model):
+    """One simulated run. See the README for every field."""
+
+    bearing: BearingSpec
+    operating: OperatingSpec
+    structure: StructureSpec = Field(default_factory=StructureSpec)
+    faults: list[FaultSpec] = Field(default_factory=list)
+    sensor: SensorSpec = Field(default_factory=SensorSpec)
+    simulation: SimulationSpec
+    seed: Annotated[int, Field(ge=0, lt=2**63)] = 0
+    name: str | None = Field(None, description="free name of the scenario")
+
+    @field_validator("bearing", mode="before")
+    @classmethod
+    def _bearing_name(cls, value):
+        if isinstance(value, (str, int)):
+            return {"catalog": str(value)}
+        return value
+
+    @model_validator(mode="after")
+    def _geometry(self):
+        self.bearing.resolve()
+        return self
+
+    def geometry(self) -> BearingGeometry:
+        return self.bearing.resolve()
+
+
+def _yaml_error(path: Path, exc: yaml.YAMLError) -> ScenarioError:
+    mark = getattr(exc, "problem_mark", None)
+    where = f"{path}:{mark.line + 1}:{mark.column + 1}" if mark else str(path)
+    problem = getattr(exc, "problem", None) or str(exc)
+    return ScenarioError(f"{where}: malformed YAML: {problem}")
+
+
+def format_validation_error(exc: ValidationError, source: str) -> str:
+    """One line per problem: ``source: field.path: message (got value)``."""
+    lines = []
+    for err in exc.errors():
+        loc = ".".join(str(p) for p in err["loc"]) or "(top level)"
+        msg = err["msg"]
+        if err["type"] == "extra_forbidden":
+            msg = "unknown key (not part of the scenario format; see `bearing schema`)"
+        value = err.get("input")
+        shown = "" if isinstance(value, (dict, list)) or err["type"] == "missing" else (
+            f" (got {value!r})"
+        )
+        lines.append(f"{source}: {loc}: {msg}{shown}")
+    return "\n".join(lines)
+
+
+def read_yaml(path: str | Path) -> Any:
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot read the file: {exc.strerror}") from None
+    try:
+        return yaml.safe_load(text), text
+    except yaml.YAMLError as exc:
+        raise _yaml_error(path, exc) from None
+
+
+def scenario_from_dict(data: Any, source: str = "scenario") -> Scenario:
+    if not isinstance(data, dict):
+        raise ScenarioError(f"{source}: the scenario must be a mapping of keys, got {data!r}")
+    try:
+        return Scenario.model_validate(data)
+    except ValidationError as exc:
+        raise ScenarioError(format_validation_error(exc, source)) from None
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario YAML file (raises ``ScenarioError``)."""
+    data, _ = read_yaml(path)
+    return scenario_from_dict(data, str(path))
+
