@@ -83,6 +83,7 @@ class KernelParams(NamedTuple):
     traction_min_speed_m_s: float  # floor of the entrainment speed in the slip ratio
     pocket_clearance_m: float  # radial play of a ball in its pocket
     pocket_hertz_n_m15: float
+    pocket_hunt_crossley_s_m: float
     pocket_cos: np.ndarray  # (Z,) cos(2 pi j / Z)
     pocket_sin: np.ndarray
     inv_mass: np.ndarray  # (n_dof,) 1/m or 1/J; 0 for the prescribed inner-ring rotation
@@ -142,20 +143,20 @@ class StateLayout(NamedTuple):
         return self.n_dof + 3 * body + k
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _wrap(angle):
     """Angle in [0, 2 pi)."""
     a = angle % TWO_PI
     return a + TWO_PI if a < 0.0 else a
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _in_window(theta, center, half_width):
     d = (theta - center + np.pi) % TWO_PI - np.pi
     return -half_width <= d <= half_width
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def surface_deviation(p, surface, theta):
     """Radius deviation (m) and its slope (m/rad) of ``surface`` at body-frame ``theta``.
 
@@ -191,7 +192,7 @@ def surface_deviation(p, surface, theta):
     return dev, slope
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _stiffness_factor(p, surface, theta):
     factor = 1.0
     for w in range(p.window_surface.shape[0]):
@@ -202,14 +203,14 @@ def _stiffness_factor(p, surface, theta):
     return factor
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _normal_force(k_hertz, delta, delta_rate, chi):
     """Hertz with Hunt-Crossley damping, never pulling."""
     f = k_hertz * delta * np.sqrt(delta) * (1.0 + chi * delta_rate)
     return f if f > 0.0 else 0.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _traction(p, slip, u_sum, normal):
     """Tangential force on the ball (along +t) opposing the slip, and the slip ratio."""
     ue = 0.5 * abs(u_sum)
@@ -220,7 +221,7 @@ def _traction(p, slip, u_sum, normal):
     return -p.traction_coefficient * normal * s / np.sqrt(s * s + s0 * s0), s
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rhs(t, y, p, dydt, contact_out):
     """Fill ``dydt`` with the time derivative of state ``y``; ``contact_out[j]`` with the
     inner, outer and pocket normal forces of ball ``j`` (N) and its two slip ratios."""
@@ -343,16 +344,17 @@ def rhs(t, y, p, dydt, contact_out):
         py = cy + rm * ps
         ex = bx - px
         ey = by - py
-        e = np.sqrt(ex * ex + ey * ey)
+        e2 = ex * ex + ey * ey
         q_c = 0.0
-        delta = e - p.pocket_clearance_m
-        if delta > 0.0:
+        if e2 > p.pocket_clearance_m * p.pocket_clearance_m:
+            e = np.sqrt(e2)
+            delta = e - p.pocket_clearance_m
             nx = ex / e
             ny = ey / e
             pvx = cvx - cw * rm * ps
             pvy = cvy + cw * rm * pc
             delta_rate = (bvx - pvx) * nx + (bvy - pvy) * ny
-            q_c = _normal_force(p.pocket_hertz_n_m15, delta, delta_rate, chi)
+            q_c = _normal_force(p.pocket_hertz_n_m15, delta, delta_rate, p.pocket_hunt_crossley_s_m)
             fbx -= q_c * nx
             fby -= q_c * ny
             acc[6] += q_c * nx

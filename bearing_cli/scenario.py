@@ -176,6 +176,10 @@ class ContactSpec(_Model):
     cage_pocket_clearance_mm: PositiveFloat = Field(
         0.1, description="radial play of a ball in its cage pocket, mm"
     )
+    cage_pocket_damping_s_per_m: NonNegFloat = Field(
+        5.0, description="Hunt-Crossley chi of the oil-lubricated pocket contacts, s/m"
+        " (restitution about 0.7 at 0.1 m/s)"
+    )
     cage_young_modulus_gpa: PositiveFloat = Field(207.5, description="cage material, GPa")
 
 
@@ -227,7 +231,7 @@ class SimulationSpec(_Model):
         0.01, description="simulated before the record starts and dropped, s"
     )
     rtol: Annotated[float, Field(ge=1e-10, le=1e-2)] = Field(
-        1e-5, description="relative tolerance of the integrator (absolute ones scale with it)"
+        1e-4, description="relative tolerance of the integrator (absolute ones scale with it)"
     )
     oversampling: Annotated[int, Field(ge=2, le=16)] = Field(
         4, description="integrator output rate / sample rate, before the anti-alias FIR"
@@ -312,5 +316,10 @@ def scenario_from_dict(data: Any, source: str = "scenario") -> Scenario:
 def load_scenario(path: str | Path) -> Scenario:
     """Read and validate a scenario YAML file (raises ``ScenarioError``)."""
     data, _ = read_yaml(path)
+    if isinstance(data, dict) and "sweep" in data:
+        raise ScenarioError(
+            f"{path}: has a `sweep:` section: run it with `bearing sweep {path} -o DATA.h5`"
+            " (`bearing simulate` runs a single scenario)"
+        )
     return scenario_from_dict(data, str(path))
 

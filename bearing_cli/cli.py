@@ -1,0 +1,92 @@
+"""The ``bearing`` command line: a thin layer over the library API.
+
+Exit codes: 0 done, 1 some runs failed (or the simulation diverged), 2 bad input.
+Commands of other modules register themselves through ``register(app)`` functions listed
+in ``_COMMAND_MODULES``.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+from pathlib import Path
+
+import typer
+
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    help="Synthetic vibration datasets of ball bearings with and without faults.",
+)
+
+EXIT_FAILED_RUNS = 1
+EXIT_BAD_INPUT = 2
+
+
+def fail(message: str, code: int = EXIT_BAD_INPUT) -> None:
+    """Print ``message`` on stderr and leave with ``code`` (2: bad input)."""
+    typer.echo(f"error: {message}", err=True)
+    raise typer.Exit(code)
+
+
+@app.command()
+def simulate(
+    config: Path = typer.Argument(..., help="scenario YAML file"),
+    output: Path = typer.Option(..., "-o", "--output", help="HDF5 file to write"),
+    force: bool = typer.Option(False, "--force", help="overwrite an existing output file"),
+):
+    """Simulate one scenario and write its signals, label and metadata to HDF5."""
+    from . import store
+    from .result import SimulationError
+    from .scenario import ScenarioError, load_scenario
+    from .simulation import simulate as run_simulation
+
+    try:
+        scenario = load_scenario(config)
+        store.check_writable(output, overwrite=force)
+    except (ScenarioError, store.StoreError) as exc:
+        fail(str(exc))
+    try:
+        result = run_simulation(scenario, scenario_yaml=config.read_text())
+    except SimulationError as exc:
+        fail(f"{config}: {exc}", EXIT_FAILED_RUNS)
+    store.write_simulation(output, result, command=" ".join(["bearing", *sys.argv[1:]]))
+    d = result.diagnostics
+    typer.echo(
+        f"wrote {output}: {len(result.signals)} channel(s) x {result.n_samples} samples at"
+        f" {result.sample_rate_hz:g} Hz; label {result.label['fault_type']};"
+        f" cage {d.mean_cage_speed_hz:.2f} Hz (slip {100 * d.cage_slip:.2f} %),"
+        f" {d.rhs_evaluations} RHS evaluations in {d.wall_time_s:.2f} s"
+    )
+
+
+@app.command()
+def frequencies(
+    bearing: str = typer.Argument(..., help="catalogue designation, e.g. 6003 or 6205-2RS"),
+    speed: float = typer.Option(..., "--speed", help="shaft speed, Hz"),
+):
+    """Print the kinematic fault frequencies FTF, BPFO, BPFI and BSF (Hz and orders)."""
+    from .geometry import kinematic_frequencies, lookup_bearing
+
+    try:
+        geometry = lookup_bearing(bearing)
+    except KeyError as exc:
+        fail(exc.args[0])
+    if not speed > 0:
+        fail(f"--speed must be > 0 Hz, got {speed:g}")
+    f = kinematic_frequencies(geometry, speed)
+    typer.echo(f"{geometry.name} at {speed:g} Hz ({60 * speed:g} rpm), rolling without slip:")
+    for key in ("ftf", "bpfo", "bpfi", "bsf"):
+        typer.echo(f"  {key.upper():5s} {getattr(f, key):12.4f} Hz  {f.orders[key]:9.5f} x")
+    typer.echo(f"  {'2xBSF':5s} {2 * f.bsf:12.4f} Hz  {2 * f.orders['bsf']:9.5f} x")
+
+
+# Modules that add commands with a ``register(app)`` function.
+_COMMAND_MODULES: list[str] = ["bearing_cli.cli_dataset"]
+
+for _name in _COMMAND_MODULES:
+    importlib.import_module(_name).register(app)
+
+
+def main() -> None:
+    app()

@@ -1,0 +1,161 @@
+"""Quasi-static equilibrium of the bearing: ring offsets and ball positions under load.
+
+Each ball sits on its own radial line at angle ``psi_j``; for given ring centres its
+radius is the root of the radial balance ``Q_o (n_o . e) - Q_i (n_i . e) = F_c + m g . e``
+(outer contact minus inner contact equals the centrifugal force plus the weight), and
+the ring centres are the root of the force balance of each ring on its support. With
+no centrifugal force and no gravity the ball balance gives ``Q_i = Q_o``: the two contacts
+act in series, ``K_n = (K_i^-2/3 + K_o^-2/3)^-3/2`` (ORACLES.md O4).
+
+Reference: T. A. Harris, M. N. Kotzalas, *Rolling Bearing Analysis* 5th ed., ch. 7.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import brentq, least_squares
+
+
+@dataclass(frozen=True)
+class StaticProblem:
+    """Inputs of the static solution, SI units; vectors are (x, y) in the fixed frame."""
+
+    ball_angles_rad: np.ndarray  # psi_j
+    ball_radius_m: float
+    inner_race_radius_m: float
+    outer_race_radius_m: float
+    inner_hertz_n_m15: float
+    outer_hertz_n_m15: float
+    centrifugal_n: float  # m_b r_m omega_c^2
+    ball_weight_n: np.ndarray  # (2,) m_b g
+    inner_force_n: np.ndarray  # (2,) all external force on the inner ring
+    outer_force_n: np.ndarray  # (2,) external force on the outer ring (its weight)
+    inner_support_n_per_m: np.ndarray  # (2,) kx, ky of the shaft
+    outer_support_n_per_m: np.ndarray  # (2,) kx, ky of the housing
+
+
+@dataclass(frozen=True)
+class StaticSolution:
+    inner_xy_m: np.ndarray
+    outer_xy_m: np.ndarray
+    ball_xy_m: np.ndarray  # (Z, 2)
+    inner_contact_n: np.ndarray  # (Z,) Q_i
+    outer_contact_n: np.ndarray  # (Z,) Q_o
+    residual_n: float  # largest ring force imbalance left
+
+
+def _contacts(ball_xy, inner_xy, outer_xy, p: StaticProblem):
+    """Normal forces and unit normals (ring centre -> ball) of both contacts of each ball."""
+    di = ball_xy - inner_xy
+    do = ball_xy - outer_xy
+    ri = np.linalg.norm(di, axis=-1)
+    ro = np.linalg.norm(do, axis=-1)
+    delta_i = np.maximum(p.inner_race_radius_m + p.ball_radius_m - ri, 0.0)
+    delta_o = np.maximum(ro + p.ball_radius_m - p.outer_race_radius_m, 0.0)
+    qi = p.inner_hertz_n_m15 * delta_i**1.5
+    qo = p.outer_hertz_n_m15 * delta_o**1.5
+    return qi, qo, di / ri[..., None], do / ro[..., None]
+
+
+def _ball_radius(psi, inner_xy, outer_xy, p: StaticProblem) -> float:
+    e = np.array([np.cos(psi), np.sin(psi)])
+    push = p.centrifugal_n + float(p.ball_weight_n @ e)
+
+    def balance(r):
+        qi, qo, ni, no = _contacts(r * e, inner_xy, outer_xy, p)
+        return float(qo * (no @ e) - qi * (ni @ e) - push)
+
+    r_mid = 0.5 * (p.inner_race_radius_m + p.outer_race_radius_m)
+    span = (p.outer_race_radius_m - p.inner_race_radius_m - 2 * p.ball_radius_m) + 2e-4
+    span += float(np.hypot(*inner_xy)) + float(np.hypot(*outer_xy))
+    lo, hi = r_mid - span, r_mid + span
+    f_lo, f_hi = balance(lo), balance(hi)
+    if f_lo > 0 or f_hi < 0:
+        raise RuntimeError("static ball balance is not bracketed")
+    if f_lo == 0.0 and f_hi == 0.0:
+        return r_mid
+    return brentq(balance, lo, hi, xtol=1e-15, rtol=1e-14)
+
+
+def _balls(inner_xy, outer_xy, p: StaticProblem) -> np.ndarray:
+    return np.array([
+        _ball_radius(psi, inner_xy, outer_xy, p) * np.array([np.cos(psi), np.sin(psi)])
+        for psi in p.ball_angles_rad
+    ])
+
+
+def _ring_residual(u_um, p: StaticProblem):
+    inner_xy = u_um[:2] * 1e-6
+    outer_xy = u_um[2:] * 1e-6
+    balls = _balls(inner_xy, outer_xy, p)
+    qi, qo, ni, no = _contacts(balls, inner_xy, outer_xy, p)
+    f_inner = p.inner_force_n - p.inner_support_n_per_m * inner_xy - (qi[:, None] * ni).sum(0)
+    f_outer = p.outer_force_n - p.outer_support_n_per_m * outer_xy + (qo[:, None] * no).sum(0)
+    return np.concatenate([f_inner, f_outer])
+
+
+def _initial_guess_um(p: StaticProblem) -> np.ndarray:
+    """Outer ring on its housing under the whole load; inner ring displaced by the radial
+    play plus a Stribeck estimate of the Hertz deflection (Q_max ~ 5 F / Z)."""
+    total = p.inner_force_n + p.outer_force_n
+    k_h = p.outer_support_n_per_m
+    outer = np.divide(total, k_h, out=np.zeros(2), where=k_h > 0)
+    force = float(np.hypot(*p.inner_force_n))
+    if force == 0.0:
+        return np.concatenate([outer, outer]) * 1e6
+    z = len(p.ball_angles_rad)
+    k_n = (p.inner_hertz_n_m15 ** (-2 / 3) + p.outer_hertz_n_m15 ** (-2 / 3)) ** -1.5
+    play = 0.5 * (p.outer_race_radius_m - p.inner_race_radius_m - 2 * p.ball_radius_m) * 2
+    shift = 0.5 * play + (5.0 * force / (z * k_n)) ** (2 / 3)
+    inner = outer + shift * p.inner_force_n / force
+    return np.concatenate([inner, outer]) * 1e6
+
+
+def solve_static(p: StaticProblem) -> StaticSolution:
+    """Ring offsets and ball positions in static equilibrium (least squares, tol ~1e-9 N)."""
+    scale = 1.0 + float(np.abs(p.inner_force_n).sum() + np.abs(p.outer_force_n).sum())
+    sol = least_squares(
+        lambda u: _ring_residual(u, p) / scale, _initial_guess_um(p), method="lm",
+        xtol=1e-14, ftol=1e-14, gtol=1e-14, x_scale=1.0, max_nfev=2000,
+    )
+    inner_xy = sol.x[:2] * 1e-6
+    outer_xy = sol.x[2:] * 1e-6
+    balls = _balls(inner_xy, outer_xy, p)
+    qi, qo, _, _ = _contacts(balls, inner_xy, outer_xy, p)
+    residual = float(np.max(np.abs(_ring_residual(sol.x, p))))
+    return StaticSolution(inner_xy, outer_xy, balls, qi, qo, residual)
+
+
+def radial_load_distribution(geometry, radial_load_n: float, cage_speed_hz: float = 0.0,
+                             ball_on_load_line: bool = True,
+                             hertz_method: str = "exact") -> StaticSolution:
+    """Ball loads of ``geometry`` under a radial load on the inner ring (along -y), with
+    the outer ring held fixed, and the centrifugal force of the cage speed.
+
+    The rigid-ring problem of Harris ch. 7: ``Q_psi = K_n (delta_r cos psi - Pd/2)^1.5``
+    when ``cage_speed_hz`` is 0.
+    """
+    from .geometry import bearing_masses
+    from .hertz import hertz_constant
+
+    z = geometry.n_balls
+    offset = 0.0 if ball_on_load_line else np.pi / z
+    ball_mass = bearing_masses(geometry).ball.mass_kg
+    r_orbit = 0.5 * (geometry.inner_race_radius_m + geometry.outer_race_radius_m)
+    problem = StaticProblem(
+        ball_angles_rad=-0.5 * np.pi + offset + 2 * np.pi * np.arange(z) / z,
+        ball_radius_m=geometry.ball_radius_m,
+        inner_race_radius_m=geometry.inner_race_radius_m,
+        outer_race_radius_m=geometry.outer_race_radius_m,
+        inner_hertz_n_m15=hertz_constant(geometry, "inner", hertz_method),
+        outer_hertz_n_m15=hertz_constant(geometry, "outer", hertz_method),
+        centrifugal_n=ball_mass * r_orbit * (2 * np.pi * cage_speed_hz) ** 2,
+        ball_weight_n=np.zeros(2),
+        inner_force_n=np.array([0.0, -radial_load_n]),
+        outer_force_n=np.zeros(2),
+        inner_support_n_per_m=np.zeros(2),
+        outer_support_n_per_m=np.array([1e20, 1e20]),  # fixed outer ring
+    )
+    return solve_static(problem)

@@ -1,0 +1,393 @@
+"""One simulated run: scenario -> model -> quasi-static start -> integration -> signals.
+
+``build_model`` turns a validated ``Scenario`` into a ``Model`` (geometry, masses, Hertz
+constants, the kernel's ``KernelParams`` and the initial state); ``simulate`` integrates
+it with the compiled Dormand-Prince integrator, records the observables at
+``oversampling x sample_rate``, low-passes them with a linear-phase FIR and decimates
+(``scipy.signal.resample_poly``), drops the warm-up and returns a ``SimulationResult``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import signal
+
+from . import integrator
+from .channels import CONTACT_MAX, STATE, observable, parse_channel
+from .faults import fault_arrays, scenario_label
+from .geometry import BearingGeometry, BearingMasses, bearing_masses, kinematic_frequencies
+from .hertz import hertz_constant, sphere_on_flat_constant
+from .kernel import (
+    CAGE,
+    CONTACT_INNER,
+    CONTACT_OUTER,
+    FIRST_BALL_BODY,
+    INNER_RING,
+    N_CONTACT_COLUMNS,
+    OUTER_RING,
+    KernelParams,
+    StateLayout,
+    rhs,
+)
+from .quasistatic import StaticProblem, StaticSolution, solve_static
+from .result import Diagnostics, SimulationError, SimulationResult
+from .scenario import Scenario
+
+# Anti-alias FIR: flat to PASSBAND x Nyquist of the output, STOPBAND_DB down at Nyquist.
+PASSBAND = 0.84
+STOPBAND_DB = 90.0
+# Absolute tolerances per unit of rtol (the error test is atol + rtol |y|, with the
+# relative part on velocities only: positions and angles grow or sit far from zero).
+ATOL_LENGTH_M = 1e-5  # rtol 1e-5 -> 0.1 nm, against contact deflections of um
+ATOL_VELOCITY_M_S = 1.0
+ATOL_ANGLE_RAD = 1.0
+ATOL_ANGULAR_RATE_RAD_S = 1e3
+TRACTION_MIN_SPEED_M_S = 0.01
+
+
+@dataclass
+class Model:
+    """A scenario made ready for the kernel."""
+
+    scenario: Scenario
+    geometry: BearingGeometry
+    masses: BearingMasses
+    layout: StateLayout
+    params: KernelParams
+    y0: np.ndarray
+    static: StaticSolution
+    inner_hertz_n_m15: float
+    outer_hertz_n_m15: float
+    shaft_speed_rad_s: float
+    kinematic_cage_speed_hz: float
+
+
+def _support_arrays(spec, n_dof, body):
+    s = spec.support
+    k = [s.stiffness_x_n_per_m, s.stiffness_y_n_per_m, s.stiffness_rot_n_m_per_rad]
+    c = [s.damping_x_n_s_per_m, s.damping_y_n_s_per_m, s.damping_rot_n_m_s_per_rad]
+    return 3 * body, np.array(k), np.array(c)
+
+
+def build_model(scenario: Scenario) -> Model:
+    """Geometry, masses, kernel parameters and quasi-static initial state of a scenario."""
+    g = scenario.geometry()
+    z = g.n_balls
+    layout = StateLayout(z)
+    nd = layout.n_dof
+    st = scenario.structure
+    op = scenario.operating
+    masses = bearing_masses(g)
+
+    mass = np.zeros(nd)
+    bodies = {
+        INNER_RING: (st.inner_ring, masses.inner_ring),
+        OUTER_RING: (st.outer_ring, masses.outer_ring),
+        CAGE: (st.cage, masses.cage),
+    }
+    stiffness = np.zeros(nd)
+    damping = np.zeros(nd)
+    for body, (spec, default) in bodies.items():
+        m = spec.mass_kg or default.mass_kg
+        j = spec.inertia_kg_m2 or default.inertia_kg_m2
+        mass[3 * body: 3 * body + 3] = (m, m, j)
+        base, k, c = _support_arrays(spec, nd, body)
+        stiffness[base: base + 3] = k
+        damping[base: base + 3] = c
+    for j in range(z):
+        b = FIRST_BALL_BODY + j
+        mass[3 * b: 3 * b + 3] = (masses.ball.mass_kg, masses.ball.mass_kg,
+                                  masses.ball.inertia_kg_m2)
+    inv_mass = 1.0 / mass
+    inv_mass[layout.pos(INNER_RING, 2)] = 0.0  # prescribed rotation
+    stiffness[layout.pos(INNER_RING, 2)] = 0.0
+    damping[layout.pos(INNER_RING, 2)] = 0.0
+
+    method = st.contact.hertz_method
+    k_in = hertz_constant(g, "inner", method)
+    k_out = hertz_constant(g, "outer", method)
+    k_pocket = sphere_on_flat_constant(g.ball_radius_m, g.young_modulus_pa, g.poisson_ratio,
+                                       st.contact.cage_young_modulus_gpa * 1e9, 0.3)
+
+    gravity = np.zeros(2)
+    if op.gravity.enabled:
+        a = math.radians(op.gravity.direction_deg)
+        gravity = op.gravity.acceleration_m_s2 * np.array([math.cos(a), math.sin(a)])
+    la = math.radians(op.radial_load_direction_deg)
+    load = op.radial_load_n * np.array([math.cos(la), math.sin(la)])
+
+    duration = scenario.simulation.warmup_s + scenario.simulation.duration_s
+    w0 = 2 * math.pi * op.shaft_speed_hz
+    w_end = 2 * math.pi * (op.shaft_speed_end_hz or op.shaft_speed_hz)
+    shaft_accel = (w_end - w0) / duration
+
+    arrays = fault_arrays(scenario.faults, g, scenario.seed)
+    angles = 2 * math.pi * np.arange(z) / z
+    params = KernelParams(
+        n_balls=z,
+        ball_radius_m=g.ball_radius_m,
+        pitch_radius_m=g.pitch_radius_m,
+        inner_race_radius_m=g.inner_race_radius_m,
+        outer_race_radius_m=g.outer_race_radius_m,
+        inner_hertz_n_m15=k_in,
+        outer_hertz_n_m15=k_out,
+        hunt_crossley_s_m=st.contact.damping_s_per_m,
+        traction_coefficient=st.contact.traction_coefficient,
+        traction_slip_ratio=st.contact.traction_slip_ratio,
+        traction_min_speed_m_s=TRACTION_MIN_SPEED_M_S,
+        pocket_clearance_m=st.contact.cage_pocket_clearance_mm * 1e-3,
+        pocket_hertz_n_m15=k_pocket,
+        pocket_hunt_crossley_s_m=st.contact.cage_pocket_damping_s_per_m,
+        pocket_cos=np.cos(angles),
+        pocket_sin=np.sin(angles),
+        inv_mass=inv_mass,
+        mass=mass,
+        support_stiffness=stiffness,
+        support_damping=damping,
+        gravity_x_m_s2=float(gravity[0]),
+        gravity_y_m_s2=float(gravity[1]),
+        load_x_n=float(load[0]),
+        load_y_n=float(load[1]),
+        unbalance_n=op.unbalance_n,
+        unbalance_phase_rad=math.radians(op.unbalance_phase_deg),
+        shaft_accel_rad_s2=shaft_accel,
+        **arrays._asdict(),
+    )
+
+    # Quasi-static start: balls on their kinematic orbit, ball 0 on the load line.
+    ri, ro, rb = g.inner_race_radius_m, g.outer_race_radius_m, g.ball_radius_m
+    r_orbit = 0.5 * (ri + ro)
+    cage_w = w0 * ri / (2 * r_orbit)  # rolling without slip on both races
+    ball_m = masses.ball.mass_kg
+    unbalance = op.unbalance_n * np.array([math.cos(params.unbalance_phase_rad),
+                                           math.sin(params.unbalance_phase_rad)])
+    psi0 = la if op.radial_load_n > 0 else 0.0
+    problem = StaticProblem(
+        ball_angles_rad=psi0 + angles,
+        ball_radius_m=rb,
+        inner_race_radius_m=ri,
+        outer_race_radius_m=ro,
+        inner_hertz_n_m15=k_in,
+        outer_hertz_n_m15=k_out,
+        centrifugal_n=ball_m * r_orbit * cage_w**2,
+        ball_weight_n=ball_m * gravity,
+        inner_force_n=load + unbalance + mass[0] * gravity,
+        outer_force_n=mass[3] * gravity,
+        inner_support_n_per_m=stiffness[0:2],
+        outer_support_n_per_m=stiffness[3:5],
+    )
+    static = solve_static(problem)
+
+    y0 = np.zeros(layout.n_state)
+    y0[layout.pos(INNER_RING, 0): layout.pos(INNER_RING, 0) + 2] = static.inner_xy_m
+    y0[layout.pos(OUTER_RING, 0): layout.pos(OUTER_RING, 0) + 2] = static.outer_xy_m
+    y0[layout.pos(CAGE, 2)] = psi0
+    y0[layout.vel(INNER_RING, 2)] = w0
+    y0[layout.vel(CAGE, 2)] = cage_w
+    for j in range(z):
+        b = FIRST_BALL_BODY + j
+        x, y = static.ball_xy_m[j]
+        r = math.hypot(x, y)
+        y0[layout.pos(b, 0)] = x
+        y0[layout.pos(b, 1)] = y
+        y0[layout.vel(b, 0)] = -cage_w * y
+        y0[layout.vel(b, 1)] = cage_w * x
+        y0[layout.vel(b, 2)] = -cage_w * r / rb  # absolute spin, opposite to the orbit
+    # the cage rides on the pitch radius of the balls
+    return Model(
+        scenario=scenario, geometry=g, masses=masses, layout=layout, params=params, y0=y0,
+        static=static, inner_hertz_n_m15=k_in, outer_hertz_n_m15=k_out,
+        shaft_speed_rad_s=w0,
+        kinematic_cage_speed_hz=kinematic_frequencies(
+            g, 0.5 * (op.shaft_speed_hz + (op.shaft_speed_end_hz or op.shaft_speed_hz))
+        ).ftf,
+    )
+
+
+def tolerances(layout: StateLayout, rtol: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per-component absolute and relative tolerances of the error test."""
+    n = layout.n_dof
+    atol = np.empty(layout.n_state)
+    rel = np.zeros(layout.n_state)
+    for b in range(layout.n_bodies):
+        for k in range(3):
+            atol[layout.pos(b, k)] = rtol * (ATOL_ANGLE_RAD if k == 2 else ATOL_LENGTH_M)
+            atol[layout.vel(b, k)] = rtol * (
+                ATOL_ANGULAR_RATE_RAD_S if k == 2 else ATOL_VELOCITY_M_S
+            )
+    rel[n:] = rtol
+    return atol, rel
+
+
+def antialias_filter(oversampling: int) -> np.ndarray:
+    """Linear-phase Kaiser FIR (at the integrator rate) for decimation by ``oversampling``:
+    flat below ``PASSBAND`` x the output Nyquist, ``STOPBAND_DB`` down from the output
+    Nyquist on, so nothing above it folds back into the record."""
+    nyq_out = 1.0 / oversampling  # output Nyquist, in units of the integrator Nyquist
+    width = (1.0 - PASSBAND) * nyq_out
+    numtaps, beta = signal.kaiserord(STOPBAND_DB, width)
+    numtaps |= 1  # odd: a whole-sample delay
+    cutoff = 0.5 * (1.0 + PASSBAND) * nyq_out
+    return signal.firwin(numtaps, cutoff, window=("kaiser", beta))
+
+
+@dataclass
+class RawRecord:
+    """Observables at the integrator rate, before decimation."""
+
+    t0: float
+    dt: float
+    values: np.ndarray  # (n, n_observables)
+    stats: np.ndarray
+    y_final: np.ndarray
+    status: int
+
+
+def integrate_model(model: Model, t_end: float, record_t0: float, record_dt: float,
+                    n_record: int, obs_kind: np.ndarray, obs_index: np.ndarray,
+                    t0: float = 0.0) -> RawRecord:
+    """Run the compiled integrator on ``model`` from ``t0`` to ``t_end``."""
+    sim = model.scenario.simulation
+    atol, rel = tolerances(model.layout, sim.rtol)
+    out = np.zeros((n_record, obs_kind.shape[0]))
+    stats = np.zeros(6)
+    y_final = np.zeros_like(model.y0)
+    span = t_end - t0
+    status = integrator.integrate(
+        model.y0, t0, t_end, record_t0, record_dt, n_record, model.params,
+        obs_kind.astype(np.int64), obs_index.astype(np.int64), atol, rel,
+        1e-7, sim.max_step_s, 1e-13, int(span / 2e-8) + 10_000, out, stats, y_final,
+    )
+    return RawRecord(record_t0, record_dt, out, stats, y_final, int(status))
+
+
+def _label(scenario: Scenario) -> dict:
+    return scenario_label(scenario.faults, scenario.operating.unbalance_n)
+
+
+def resolved_parameters(model: Model) -> dict:
+    """Every input in SI units, as a JSON-serialisable dict."""
+    g = model.geometry
+    sc = model.scenario
+    kin = kinematic_frequencies(g, sc.operating.shaft_speed_hz)
+    return {
+        "scenario": sc.model_dump(mode="json"),
+        "geometry": {k: v for k, v in g.to_dict().items()},
+        "masses_kg": {
+            "ball": model.masses.ball.mass_kg,
+            "inner_ring": float(model.params.mass[0]),
+            "outer_ring": float(model.params.mass[3]),
+            "cage": float(model.params.mass[6]),
+        },
+        "hertz_n_m15": {"inner": model.inner_hertz_n_m15, "outer": model.outer_hertz_n_m15},
+        "shaft_speed_hz": sc.operating.shaft_speed_hz,
+        "kinematic_hz": {"ftf": kin.ftf, "bpfo": kin.bpfo, "bpfi": kin.bpfi, "bsf": kin.bsf},
+        "kinematic_orders": kin.orders,
+        "static": {
+            "inner_xy_m": model.static.inner_xy_m.tolist(),
+            "outer_xy_m": model.static.outer_xy_m.tolist(),
+            "max_ball_load_n": float(model.static.outer_contact_n.max()),
+        },
+    }
+
+
+def simulate(scenario: Scenario, scenario_yaml: str = "") -> SimulationResult:
+    """Simulate ``scenario``; raises ``SimulationError`` if the integration diverges."""
+    started = time.perf_counter()
+    model = build_model(scenario)
+    sim = scenario.simulation
+    fs = scenario.sensor.sample_rate_hz
+    q = sim.oversampling
+    fs_int = fs * q
+    fir = antialias_filter(q)
+    # integrator-rate samples recorded beyond each end of the record (a whole number of
+    # output samples, so the record starts on an output instant)
+    pad = q * math.ceil(fir.shape[0] / q)
+
+    names = list(scenario.sensor.channels)
+    kinds, indices, scales = [], [], []
+    for name in names:
+        kind, index, scale = observable(name, model.layout)
+        kinds.append(kind)
+        indices.append(index)
+        scales.append(scale)
+    # diagnostics: cage speed and the largest contact forces
+    kinds += [STATE, CONTACT_MAX, CONTACT_MAX]
+    indices += [model.layout.vel(CAGE, 2), CONTACT_INNER, CONTACT_OUTER]
+
+    n_out = int(round(sim.duration_s * fs))
+    n_int = n_out * q
+    record_t0 = sim.warmup_s - pad / fs_int
+    t0 = min(0.0, record_t0)
+    t_end = record_t0 + (n_int + 2 * pad - 1) / fs_int
+    raw = integrate_model(model, t_end, record_t0, 1.0 / fs_int, n_int + 2 * pad,
+                          np.array(kinds), np.array(indices), t0=t0)
+    if raw.status != integrator.OK:
+        t_fail = raw.stats[integrator.T_FAIL]
+        raise SimulationError(
+            f"the simulation diverged at t = {t_fail:.6g} s: {integrator.STATUS_TEXT[raw.status]}"
+            f" (last step {raw.stats[integrator.H_LAST]:.3g} s after"
+            f" {int(raw.stats[integrator.N_ACCEPTED])} steps); check loads, supports and"
+            " faults, or tighten simulation.rtol",
+            time_s=float(t_fail),
+        )
+
+    signals = {}
+    rng = np.random.default_rng([scenario.seed, 0x5E45])
+    noise = scenario.sensor.noise
+    for m, name in enumerate(names):
+        x = raw.values[:, m] * scales[m]
+        y = signal.resample_poly(x, 1, q, window=fir)
+        start = pad // q
+        y = y[start: start + n_out].copy()
+        channel = parse_channel(name)
+        level = noise.accel_rms_m_s2 if channel.quantity == "acceleration" else (
+            noise.disp_rms_m if channel.quantity == "displacement" else 0.0)
+        if level > 0:
+            y += level * rng.standard_normal(n_out)
+        signals[name] = y
+    core = slice(pad, pad + n_int)
+    n_obs = len(names)
+    cage_hz = raw.values[core, n_obs] / (2 * math.pi)
+    mean_cage = float(cage_hz.mean())
+    wall = time.perf_counter() - started
+    diagnostics = Diagnostics(
+        mean_cage_speed_hz=mean_cage,
+        kinematic_cage_speed_hz=model.kinematic_cage_speed_hz,
+        cage_slip=1.0 - mean_cage / model.kinematic_cage_speed_hz,
+        max_inner_contact_n=float(raw.values[core, n_obs + 1].max()),
+        max_outer_contact_n=float(raw.values[core, n_obs + 2].max()),
+        rhs_evaluations=int(raw.stats[integrator.N_RHS]),
+        accepted_steps=int(raw.stats[integrator.N_ACCEPTED]),
+        rejected_steps=int(raw.stats[integrator.N_REJECTED]),
+        min_step_s=float(raw.stats[integrator.MIN_STEP]),
+        wall_time_s=wall,
+    )
+    return SimulationResult(
+        sample_rate_hz=fs,
+        time_s=np.arange(n_out) / fs,
+        signals=signals,
+        channels={name: parse_channel(name) for name in names},
+        diagnostics=diagnostics,
+        label=_label(scenario),
+        parameters=resolved_parameters(model),
+        scenario_yaml=scenario_yaml,
+        extras={"cage_speed_hz": cage_hz[::q].copy()},
+    )
+
+
+def rhs_python(model: Model):
+    """The same right-hand side, un-compiled, as ``f(t, y) -> dydt`` for ``solve_ivp``."""
+    dydt = np.zeros(model.layout.n_state)
+    contact = np.zeros((model.layout.n_balls, N_CONTACT_COLUMNS))
+    py_rhs = rhs.py_func
+
+    def f(t, y):
+        py_rhs(t, y, model.params, dydt, contact)
+        return dydt.copy()
+
+    return f

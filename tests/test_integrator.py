@@ -1,0 +1,78 @@
+"""The compiled Dormand-Prince integrator against scipy's solve_ivp on the same equations."""
+
+import numpy as np
+import pytest
+from conftest import make_scenario
+from scipy.integrate import solve_ivp
+
+from bearing_cli.channels import STATE
+from bearing_cli.kernel import CAGE, FIRST_BALL_BODY, INNER_RING, OUTER_RING
+from bearing_cli.simulation import build_model, integrate_model, rhs_python, tolerances
+
+SPAN_S = 1.5e-3
+N_REC = 31
+
+
+def _observed(model):
+    lay = model.layout
+    return np.array([
+        lay.pos(INNER_RING, 0), lay.pos(INNER_RING, 1), lay.pos(OUTER_RING, 0),
+        lay.pos(OUTER_RING, 1), lay.pos(FIRST_BALL_BODY, 0), lay.pos(FIRST_BALL_BODY, 1),
+        lay.vel(CAGE, 2), lay.vel(FIRST_BALL_BODY, 2),
+    ])
+
+
+@pytest.fixture(scope="module")
+def reference():
+    """solve_ivp (DOP853, rtol 1e-11) on the un-compiled right-hand side (``rhs.py_func``),
+    6003 at 530 Hz, 300 N radial load and 20 N unbalance, 1.5 ms from the quasi-static
+    start, where every ball, ring and cage contact is active."""
+    sc = make_scenario(operating={"radial_load_n": 300.0, "unbalance_n": 20.0})
+    model = build_model(sc)
+    atol, _ = tolerances(model.layout, 1e-11)
+    t_eval = np.linspace(0.0, SPAN_S, N_REC)
+    sol = solve_ivp(rhs_python(model), (0.0, SPAN_S), model.y0, method="DOP853",
+                    rtol=1e-11, atol=atol, t_eval=t_eval)
+    assert sol.success
+    return model, sol.y[_observed(model)].T
+
+
+def _compiled(model, rtol):
+    model.scenario.simulation.rtol = rtol
+    idx = _observed(model)
+    raw = integrate_model(model, SPAN_S, 0.0, SPAN_S / (N_REC - 1), N_REC,
+                          np.full(idx.shape, STATE), idx)
+    assert raw.status == 0
+    return raw.values
+
+
+def _errors(model, ref, values):
+    ring = np.abs(values[:, :4] - ref[:, :4]).max()  # m
+    ball = np.abs(values[:, 4:6] - ref[:, 4:6]).max()  # m
+    speed = np.abs(values[:, 6:] - ref[:, 6:]).max() / np.abs(ref[:, 6:]).max()
+    return ring, ball, speed
+
+
+def test_agrees_with_solve_ivp(reference):
+    """At rtol 1e-9 the compiled integrator follows solve_ivp's DOP853 (rtol 1e-11) to
+    1e-11 m on ring and ball centres (contact deflections are ~1e-6 m: 1e-5 of them) and
+    1e-8 relative on cage and ball speeds over 1.5 ms. Both integrate the same right-hand
+    side; the bound is what the tolerances allow, before the chaotic cage-pocket
+    dynamics (errors grow ~e-fold per 0.3 ms) amplify the differences."""
+    model, ref = reference
+    ring, ball, speed = _errors(model, ref, _compiled(model, 1e-9))
+    print(f"rtol 1e-9: ring {ring:.2e} m, ball {ball:.2e} m, speed {speed:.2e}")
+    assert ring < 1e-11
+    assert ball < 1e-11
+    assert speed < 1e-8
+
+
+def test_converges_as_tolerance_tightens(reference):
+    """The error against the reference falls as rtol is tightened (1e-4 -> 1e-6 -> 1e-8):
+    at least 3x per two decades (a 5th-order method with a PI controller gains ~2.5x per
+    decade on a smooth problem; contact switching costs some of it)."""
+    model, ref = reference
+    errs = [sum(_errors(model, ref, _compiled(model, rtol))[:2]) for rtol in (1e-4, 1e-6, 1e-8)]
+    print("position errors (m):", ", ".join(f"{e:.2e}" for e in errs))
+    assert errs[1] < errs[0] / 3
+    assert errs[2] < errs[1] / 3
