@@ -232,10 +232,15 @@ def rhs(t, y, p, dydt, contact_out):
     acc = dydt[nd:]
     for k in range(nd):
         dydt[k] = y[nd + k]
+        acc[k] = 0.0
+    # supports act on the rings and the cage (the balls have none: they ride on contacts)
+    for k in range(9):
         acc[k] = -p.support_stiffness[k] * y[k] - p.support_damping[k] * y[nd + k]
-    for b in range(z + 3):
+    for b in range(3):
         acc[3 * b] += p.mass[3 * b] * p.gravity_x_m_s2
         acc[3 * b + 1] += p.mass[3 * b + 1] * p.gravity_y_m_s2
+    ball_weight_x = p.mass[9] * p.gravity_x_m_s2
+    ball_weight_y = p.mass[9] * p.gravity_y_m_s2
 
     ix, iy, iphi = y[0], y[1], y[2]
     ivx, ivy, iw = y[nd], y[nd + 1], y[nd + 2]
@@ -244,9 +249,12 @@ def rhs(t, y, p, dydt, contact_out):
     cx, cy, cphi = y[6], y[7], y[8]
     cvx, cvy, cw = y[nd + 6], y[nd + 7], y[nd + 8]
 
-    un_angle = iphi + p.unbalance_phase_rad
-    acc[0] += p.load_x_n + p.unbalance_n * np.cos(un_angle)
-    acc[1] += p.load_y_n + p.unbalance_n * np.sin(un_angle)
+    acc[0] += p.load_x_n
+    acc[1] += p.load_y_n
+    if p.unbalance_n != 0.0:
+        un_angle = iphi + p.unbalance_phase_rad
+        acc[0] += p.unbalance_n * np.cos(un_angle)
+        acc[1] += p.unbalance_n * np.sin(un_angle)
 
     cos_c = np.cos(cphi)
     sin_c = np.sin(cphi)
@@ -254,13 +262,14 @@ def rhs(t, y, p, dydt, contact_out):
     ro = p.outer_race_radius_m
     rm = p.pitch_radius_m
     n_edges = p.edge_body.shape[0]
+    reach_inner_sq = (ri + rb) * (ri + rb)
 
     for j in range(z):
         bb = 3 * (3 + j)
         bx, by, bphi = y[bb], y[bb + 1], y[bb + 2]
         bvx, bvy, bw = y[nd + bb], y[nd + bb + 1], y[nd + bb + 2]
-        fbx = 0.0
-        fby = 0.0
+        fbx = ball_weight_x
+        fby = ball_weight_y
         tb = 0.0
 
         # --- outer race: n points from the outer ring centre to the ball -------------
@@ -303,39 +312,41 @@ def rhs(t, y, p, dydt, contact_out):
         # --- inner race: n points from the inner ring centre to the ball -------------
         dx = bx - ix
         dy = by - iy
-        d = np.sqrt(dx * dx + dy * dy)
-        nx = dx / d
-        ny = dy / d
-        tx = -ny
-        ty = nx
-        rvx = bvx - ivx
-        rvy = bvy - ivy
-        vt = rvx * tx + rvy * ty
-        delta = ri + rb - d
-        delta_rate = -(rvx * nx + rvy * ny)
-        k_i = p.inner_hertz_n_m15
-        if p.need_angles:
-            ang = np.arctan2(ny, nx)
-            dev, slope = surface_deviation(p, INNER_RACE, ang - iphi)
-            devb, slopeb = surface_deviation(p, FIRST_BALL + j, ang + np.pi - bphi)
-            delta += dev + devb
-            delta_rate += slope * (vt / d - iw) + slopeb * (vt / d - bw)
-            k_i *= _stiffness_factor(p, INNER_RACE, ang - iphi)
         q_i = 0.0
         s_i = 0.0
-        if delta > 0.0:
-            q_i = _normal_force(k_i, delta, delta_rate, chi)
-            u_ball = -rb * bw
-            u_race = ri * iw - vt
-            ft, s_i = _traction(p, u_ball - u_race, u_ball + u_race, q_i)
-            fx = q_i * nx + ft * tx
-            fy = q_i * ny + ft * ty
-            fbx += fx
-            fby += fy
-            tb -= rb * ft
-            acc[0] -= fx
-            acc[1] -= fy
-            acc[2] -= ri * ft  # reaction torque; the ring's rotation is prescribed
+        # skip the square root for balls clear of the inner race (no deviation tables)
+        if p.need_angles or dx * dx + dy * dy < reach_inner_sq:
+            d = np.sqrt(dx * dx + dy * dy)
+            nx = dx / d
+            ny = dy / d
+            tx = -ny
+            ty = nx
+            rvx = bvx - ivx
+            rvy = bvy - ivy
+            vt = rvx * tx + rvy * ty
+            delta = ri + rb - d
+            delta_rate = -(rvx * nx + rvy * ny)
+            k_i = p.inner_hertz_n_m15
+            if p.need_angles:
+                ang = np.arctan2(ny, nx)
+                dev, slope = surface_deviation(p, INNER_RACE, ang - iphi)
+                devb, slopeb = surface_deviation(p, FIRST_BALL + j, ang + np.pi - bphi)
+                delta += dev + devb
+                delta_rate += slope * (vt / d - iw) + slopeb * (vt / d - bw)
+                k_i *= _stiffness_factor(p, INNER_RACE, ang - iphi)
+            if delta > 0.0:
+                q_i = _normal_force(k_i, delta, delta_rate, chi)
+                u_ball = -rb * bw
+                u_race = ri * iw - vt
+                ft, s_i = _traction(p, u_ball - u_race, u_ball + u_race, q_i)
+                fx = q_i * nx + ft * tx
+                fy = q_i * ny + ft * ty
+                fbx += fx
+                fby += fy
+                tb -= rb * ft
+                acc[0] -= fx
+                acc[1] -= fy
+                acc[2] -= ri * ft  # reaction torque; the ring's rotation is prescribed
 
         # --- cage pocket ---------------------------------------------------------------
         pc = cos_c * p.pocket_cos[j] - sin_c * p.pocket_sin[j]

@@ -18,6 +18,10 @@ import numpy as np
 from scipy.optimize import brentq, least_squares
 
 
+class StaticSolutionError(ValueError):
+    """No quasi-static equilibrium exists (loads far beyond the bearing's range)."""
+
+
 @dataclass(frozen=True)
 class StaticProblem:
     """Inputs of the static solution, SI units; vectors are (x, y) in the fixed frame."""
@@ -70,10 +74,14 @@ def _ball_radius(psi, inner_xy, outer_xy, p: StaticProblem) -> float:
     r_mid = 0.5 * (p.inner_race_radius_m + p.outer_race_radius_m)
     span = (p.outer_race_radius_m - p.inner_race_radius_m - 2 * p.ball_radius_m) + 2e-4
     span += float(np.hypot(*inner_xy)) + float(np.hypot(*outer_xy))
-    lo, hi = r_mid - span, r_mid + span
-    f_lo, f_hi = balance(lo), balance(hi)
-    if f_lo > 0 or f_hi < 0:
-        raise RuntimeError("static ball balance is not bracketed")
+    for _ in range(8):  # widen the bracket under extreme loads
+        lo, hi = r_mid - span, r_mid + span
+        f_lo, f_hi = balance(lo), balance(hi)
+        if f_lo <= 0 <= f_hi:
+            break
+        span *= 2
+    else:
+        raise StaticSolutionError("no static position of a ball balances its contacts")
     if f_lo == 0.0 and f_hi == 0.0:
         return r_mid
     return brentq(balance, lo, hi, xtol=1e-15, rtol=1e-14)

@@ -33,9 +33,9 @@ from .kernel import (
     StateLayout,
     rhs,
 )
-from .quasistatic import StaticProblem, StaticSolution, solve_static
+from .quasistatic import StaticProblem, StaticSolution, StaticSolutionError, solve_static
 from .result import Diagnostics, SimulationError, SimulationResult
-from .scenario import Scenario
+from .scenario import Scenario, ScenarioError
 
 # Anti-alias FIR: flat to PASSBAND x Nyquist of the output, STOPBAND_DB down at Nyquist.
 PASSBAND = 0.84
@@ -47,6 +47,14 @@ ATOL_VELOCITY_M_S = 1.0
 ATOL_ANGLE_RAD = 1.0
 ATOL_ANGULAR_RATE_RAD_S = 1e3
 TRACTION_MIN_SPEED_M_S = 0.01
+# Largest static contact deflection accepted, in ball diameters: ISO 76's static capacity
+# (4.2 GPa) corresponds to about 0.008 Dw on these bearings; beyond 0.02 Dw the contact is
+# plastic and Hertz theory no longer applies.
+MAX_ELASTIC_DEFLECTION = 0.02
+
+
+def _hertz_deflection(load_n: float, k_hertz: float) -> float:
+    return (max(load_n, 0.0) / k_hertz) ** (2.0 / 3.0)
 
 
 @dataclass
@@ -180,7 +188,20 @@ def build_model(scenario: Scenario) -> Model:
         inner_support_n_per_m=stiffness[0:2],
         outer_support_n_per_m=stiffness[3:5],
     )
-    static = solve_static(problem)
+    try:
+        static = solve_static(problem)
+    except StaticSolutionError:
+        static = None
+    deepest = np.inf if static is None else max(
+        _hertz_deflection(static.inner_contact_n.max(), k_in),
+        _hertz_deflection(static.outer_contact_n.max(), k_out))
+    if deepest > MAX_ELASTIC_DEFLECTION * g.ball_diameter_m or static.residual_n > 1e-3:
+        raise ScenarioError(
+            f"operating: the loads (radial {op.radial_load_n:g} N, unbalance"
+            f" {op.unbalance_n:g} N) press a ball {deepest * 1e6:.1f} um into its race, beyond"
+            f" the elastic range of Hertz contact ({MAX_ELASTIC_DEFLECTION:g} Dw ="
+            f" {MAX_ELASTIC_DEFLECTION * g.ball_diameter_m * 1e6:.0f} um); lower the loads"
+        )
 
     y0 = np.zeros(layout.n_state)
     y0[layout.pos(INNER_RING, 0): layout.pos(INNER_RING, 0) + 2] = static.inner_xy_m
@@ -296,9 +317,17 @@ def resolved_parameters(model: Model) -> dict:
 
 
 def simulate(scenario: Scenario, scenario_yaml: str = "") -> SimulationResult:
-    """Simulate ``scenario``; raises ``SimulationError`` if the integration diverges."""
+    """Simulate ``scenario``; raises ``SimulationError`` if the integration diverges and
+    ``ScenarioError`` if the scenario is outside what the model covers."""
     started = time.perf_counter()
-    model = build_model(scenario)
+    return simulate_model(build_model(scenario), scenario_yaml, started)
+
+
+def simulate_model(model: Model, scenario_yaml: str = "",
+                   started: float | None = None) -> SimulationResult:
+    """Integrate a built ``Model`` and return its record (see ``simulate``)."""
+    started = time.perf_counter() if started is None else started
+    scenario = model.scenario
     sim = scenario.simulation
     fs = scenario.sensor.sample_rate_hz
     q = sim.oversampling

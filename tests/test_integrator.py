@@ -76,3 +76,40 @@ def test_converges_as_tolerance_tightens(reference):
     print("position errors (m):", ", ".join(f"{e:.2e}" for e in errs))
     assert errs[1] < errs[0] / 3
     assert errs[2] < errs[1] / 3
+
+
+def test_rhs_overwrites_its_output():
+    """The integrator reuses its stage arrays: the right-hand side must write every entry
+    of ``dydt``, whatever the array held before (bit-identical results)."""
+    from bearing_cli.kernel import N_CONTACT_COLUMNS, rhs
+
+    model = build_model(make_scenario(operating={"unbalance_n": 10.0}))
+    contact = np.zeros((model.layout.n_balls, N_CONTACT_COLUMNS))
+    clean = np.zeros(model.layout.n_state)
+    dirty = np.full(model.layout.n_state, 1e30)
+    rhs(0.0, model.y0, model.params, clean, contact)
+    rhs(0.0, model.y0, model.params, dirty, contact)
+    assert np.array_equal(clean, dirty)
+
+
+def test_non_finite_state_stops_with_time_and_reason():
+    """A right-hand side that turns non-finite (here a NaN load put into the kernel
+    parameters) must stop the run with a SimulationError that says when and why, never a
+    record of garbage."""
+    from bearing_cli.result import SimulationError
+    from bearing_cli.simulation import simulate_model
+
+    model = build_model(make_scenario())
+    model.params = model.params._replace(load_x_n=float("nan"))
+    with pytest.raises(SimulationError, match=r"diverged at t = .*non-finite") as info:
+        simulate_model(model)
+    assert info.value.time_s is not None
+
+
+def test_overload_is_refused_as_bad_input():
+    """Loads that would press a ball beyond the elastic range (0.02 Dw) are refused before
+    integrating, naming the operating fields."""
+    from bearing_cli.scenario import ScenarioError
+
+    with pytest.raises(ScenarioError, match="radial 1e\\+06 N"):
+        build_model(make_scenario(operating={"radial_load_n": 1e6}))

@@ -1,0 +1,126 @@
+"""Speed of the engine on the paper's 6003 case (scripts/bench.py).
+
+Runs the paper's pump bearing (6003, 530 Hz, 100 N unbalance, 100 N radial load, the full
+model) for 1 s at 100 kHz, healthy and with the faults the fault models provide, and
+prints wall time, real-time factor (simulated seconds per wall second, one core), RHS
+evaluations and nanoseconds per evaluation. The speed ratio against scipy's
+``solve_ivp`` (RK45: the same Dormand-Prince pair, same tolerances) integrating the same
+right-hand side un-compiled (``rhs.py_func``) is measured side by side on a short span
+and scaled per simulated second. The last line is
+
+    RESULT rtf=<x> speedup_vs_solve_ivp=<y> ns_per_rhs=<z>
+
+for the healthy paper case. Usage: ``python scripts/bench.py [--duration 1.0]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import time
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from bearing_cli.scenario import scenario_from_dict
+from bearing_cli.simulation import build_model, rhs_python, simulate, tolerances
+
+PAPER_CASE = {
+    "name": "paper 6003 case",
+    "bearing": "6003",
+    "operating": {"shaft_speed_hz": 530.0, "radial_load_n": 100.0, "unbalance_n": 100.0,
+                  "gravity": {"enabled": False}},
+    "sensor": {"sample_rate_hz": 100_000.0},
+    "simulation": {"duration_s": 1.0, "warmup_s": 0.01},
+    "seed": 1,
+}
+
+FAULT_CASES = {
+    "roughness (50 components, 1.3 um, outer race)": [
+        {"kind": "roughness", "surface": "outer_race", "max_deviation_um": 1.3,
+         "n_components": 50}],
+    "local defect (1 mm, outer race)": [
+        {"kind": "local_defect", "surface": "outer_race", "position_deg": 0.0,
+         "width_mm": 1.0, "depth_um": 50.0}],
+}
+
+
+def _scenario(duration: float, faults=None):
+    data = {**PAPER_CASE, "simulation": {**PAPER_CASE["simulation"], "duration_s": duration}}
+    if faults:
+        data["faults"] = faults
+    return scenario_from_dict(data, "bench")
+
+
+def run_case(label: str, duration: float, faults=None) -> dict:
+    try:
+        scenario = _scenario(duration, faults)
+    except Exception as exc:  # a fault kind not available in this build
+        print(f"{label}: skipped ({str(exc).splitlines()[0]})")
+        return {}
+    t0 = time.perf_counter()
+    result = simulate(scenario)
+    wall = time.perf_counter() - t0
+    d = result.diagnostics
+    span = scenario.simulation.duration_s + scenario.simulation.warmup_s
+    out = {
+        "wall": wall,
+        "rtf": duration / wall,
+        "rhs": d.rhs_evaluations,
+        "ns_per_rhs": wall / d.rhs_evaluations * 1e9,
+        "steps": d.accepted_steps,
+        "mean_step_us": span / d.accepted_steps * 1e6,
+        "rms": float(np.std(result.signals["outer_ring.accel_y"])),
+    }
+    print(f"{label}: {duration:g} s simulated in {wall:.3f} s wall, rtf {out['rtf']:.2f},"
+          f" {d.rhs_evaluations} RHS ({out['ns_per_rhs']:.0f} ns each incl. integrator),"
+          f" {d.accepted_steps} steps (mean {out['mean_step_us']:.2f} us),"
+          f" {d.rejected_steps} rejected, accel_y RMS {out['rms']:.1f} m/s^2")
+    return out
+
+
+def solve_ivp_ratio(span: float = 2e-3) -> tuple[float, float, float]:
+    """Wall time per simulated second of solve_ivp (un-compiled RHS) and of the compiled
+    integrator on the same span, same method and tolerances; returns (ratio, both walls)."""
+    scenario = _scenario(span)
+    model = build_model(scenario)
+    atol, _ = tolerances(model.layout, scenario.simulation.rtol)
+    f = rhs_python(model)
+    t0 = time.perf_counter()
+    sol = solve_ivp(f, (0.0, span), model.y0, method="RK45", rtol=scenario.simulation.rtol,
+                    atol=atol)
+    wall_ref = time.perf_counter() - t0
+    assert sol.success, sol.message
+    from bearing_cli.channels import STATE
+    from bearing_cli.simulation import integrate_model
+
+    idx = np.array([model.layout.pos(1, 1)])
+    best = np.inf
+    for _ in range(5):
+        t0 = time.perf_counter()
+        integrate_model(model, span, 0.0, span, 1, np.full(1, STATE), idx)
+        best = min(best, time.perf_counter() - t0)
+    print(f"solve_ivp RK45 on rhs.py_func: {span * 1e3:g} ms in {wall_ref:.2f} s"
+          f" ({sol.nfev} RHS); compiled: {best * 1e3:.2f} ms -> ratio {wall_ref / best:.0f}")
+    return wall_ref / best, wall_ref, best
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--duration", type=float, default=1.0, help="simulated seconds")
+    args = parser.parse_args()
+    print(f"machine: {platform.machine()}, {platform.processor() or 'cpu'},"
+          f" python {platform.python_version()}; one core (numba is single-threaded)")
+    run_case("warm-up (compile/cache load)", 0.01)
+    healthy = run_case("healthy", args.duration)
+    for label, faults in FAULT_CASES.items():
+        res = run_case(label, args.duration, faults)
+        if res:
+            print(f"  cost over healthy: {100 * (res['wall'] / healthy['wall'] - 1):+.1f} %")
+    ratio, _, _ = solve_ivp_ratio()
+    print(f"RESULT rtf={healthy['rtf']:.2f} speedup_vs_solve_ivp={ratio:.0f}"
+          f" ns_per_rhs={healthy['ns_per_rhs']:.0f}")
+
+
+if __name__ == "__main__":
+    main()
