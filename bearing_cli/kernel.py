@@ -116,8 +116,14 @@ class KernelParams(NamedTuple):
     edge_angle_rad: np.ndarray  # angle of the element centre in its body's frame
     edge_center_radius_m: np.ndarray  # distance of the element centre from the body centre
     edge_radius_m: np.ndarray
-    edge_hertz_n_m15: np.ndarray
-    need_angles: bool  # any profile, gap or window: contact angles must be computed
+    edge_hertz_n_m15: np.ndarray  # K against the outer race (race elements: against a ball)
+    edge_hertz_inner_n_m15: np.ndarray  # ball elements: K against the inner race
+    edge_gap: np.ndarray  # (n_edges,) gap row whose window gates the element; -1: always on
+    surface_active: np.ndarray  # (n_surfaces,) 1 where a profile or a gap applies
+    edge_cos: np.ndarray  # cos / sin of edge_angle_rad
+    edge_sin: np.ndarray
+    outer_angles: bool  # the outer contacts need their angles (a profile, gap or window)
+    inner_angles: bool  # the same for the inner contacts
 
 
 class StateLayout(NamedTuple):
@@ -146,17 +152,32 @@ class StateLayout(NamedTuple):
 @njit(cache=True, inline="always", error_model="numpy")
 def _wrap(angle):
     """Angle in [0, 2 pi)."""
-    a = angle % TWO_PI
-    return a + TWO_PI if a < 0.0 else a
+    return angle - TWO_PI * np.floor(angle * (1.0 / TWO_PI))
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _angle_from(ux, uy, nx, ny):
+    """Angle from unit vector u to unit vector n. Balls stay within ~0.01 rad of their
+    pocket direction; there atan(x) = x - x^3/3 + x^5/5 - x^7/7 errs by < x^9/9 (1e-19 at
+    0.01, 2e-13 at the 0.05 cut-off), and it replaces an arctan2 per contact. Larger
+    offsets fall back to arctan2."""
+    cross = ux * ny - uy * nx
+    dot = ux * nx + uy * ny
+    if dot > 0.0 and abs(cross) < 0.05 * dot:
+        x = cross / dot
+        x2 = x * x
+        return x * (1.0 - x2 * (1.0 / 3.0 - x2 * (0.2 - x2 * (1.0 / 7.0))))
+    return np.arctan2(cross, dot)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _in_window(theta, center, half_width):
-    d = (theta - center + np.pi) % TWO_PI - np.pi
+    d = theta - center + np.pi
+    d = d - TWO_PI * np.floor(d * (1.0 / TWO_PI)) - np.pi
     return -half_width <= d <= half_width
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def surface_deviation(p, surface, theta):
     """Radius deviation (m) and its slope (m/rad) of ``surface`` at body-frame ``theta``.
 
@@ -262,6 +283,15 @@ def rhs(t, y, p, dydt, contact_out):
     ro = p.outer_race_radius_m
     rm = p.pitch_radius_m
     n_edges = p.edge_body.shape[0]
+    cos_o = 1.0
+    sin_o = 0.0
+    cos_i = 1.0
+    sin_i = 0.0
+    if n_edges > 0:
+        cos_o = np.cos(ophi)
+        sin_o = np.sin(ophi)
+        cos_i = np.cos(iphi)
+        sin_i = np.sin(iphi)
     reach_inner_sq = (ri + rb) * (ri + rb)
 
     for j in range(z):
@@ -271,6 +301,12 @@ def rhs(t, y, p, dydt, contact_out):
         fbx = ball_weight_x
         fby = ball_weight_y
         tb = 0.0
+        # pocket direction: also the reference for the contact angles (no arctan2)
+        pc = cos_c * p.pocket_cos[j] - sin_c * p.pocket_sin[j]
+        ps = sin_c * p.pocket_cos[j] + cos_c * p.pocket_sin[j]
+        pocket_angle = cphi + TWO_PI * j / z
+        ang_o = 0.0
+        ang_i = 0.0
 
         # --- outer race: n points from the outer ring centre to the ball -------------
         dx = bx - ox
@@ -286,13 +322,17 @@ def rhs(t, y, p, dydt, contact_out):
         delta = d + rb - ro
         delta_rate = rvx * nx + rvy * ny
         k_o = p.outer_hertz_n_m15
-        if p.need_angles:
-            ang = np.arctan2(ny, nx)
-            dev, slope = surface_deviation(p, OUTER_RACE, ang - ophi)
-            devb, slopeb = surface_deviation(p, FIRST_BALL + j, ang - bphi)
-            delta += devb - dev
-            delta_rate += slopeb * (vt / d - bw) - slope * (vt / d - ow)
-            k_o *= _stiffness_factor(p, OUTER_RACE, ang - ophi)
+        if p.outer_angles:
+            ang_o = pocket_angle + _angle_from(pc, ps, nx, ny)
+            if p.surface_active[OUTER_RACE] != 0:
+                dev, slope = surface_deviation(p, OUTER_RACE, ang_o - ophi)
+                delta -= dev
+                delta_rate -= slope * (vt / d - ow)
+            if p.surface_active[FIRST_BALL + j] != 0:
+                devb, slopeb = surface_deviation(p, FIRST_BALL + j, ang_o - bphi)
+                delta += devb
+                delta_rate += slopeb * (vt / d - bw)
+            k_o *= _stiffness_factor(p, OUTER_RACE, ang_o - ophi)
         q_o = 0.0
         s_o = 0.0
         if delta > 0.0:
@@ -315,7 +355,7 @@ def rhs(t, y, p, dydt, contact_out):
         q_i = 0.0
         s_i = 0.0
         # skip the square root for balls clear of the inner race (no deviation tables)
-        if p.need_angles or dx * dx + dy * dy < reach_inner_sq:
+        if p.inner_angles or dx * dx + dy * dy < reach_inner_sq:
             d = np.sqrt(dx * dx + dy * dy)
             nx = dx / d
             ny = dy / d
@@ -327,13 +367,17 @@ def rhs(t, y, p, dydt, contact_out):
             delta = ri + rb - d
             delta_rate = -(rvx * nx + rvy * ny)
             k_i = p.inner_hertz_n_m15
-            if p.need_angles:
-                ang = np.arctan2(ny, nx)
-                dev, slope = surface_deviation(p, INNER_RACE, ang - iphi)
-                devb, slopeb = surface_deviation(p, FIRST_BALL + j, ang + np.pi - bphi)
-                delta += dev + devb
-                delta_rate += slope * (vt / d - iw) + slopeb * (vt / d - bw)
-                k_i *= _stiffness_factor(p, INNER_RACE, ang - iphi)
+            if p.inner_angles:
+                ang_i = pocket_angle + _angle_from(pc, ps, nx, ny)
+                if p.surface_active[INNER_RACE] != 0:
+                    dev, slope = surface_deviation(p, INNER_RACE, ang_i - iphi)
+                    delta += dev
+                    delta_rate += slope * (vt / d - iw)
+                if p.surface_active[FIRST_BALL + j] != 0:
+                    devb, slopeb = surface_deviation(p, FIRST_BALL + j, ang_i + np.pi - bphi)
+                    delta += devb
+                    delta_rate += slopeb * (vt / d - bw)
+                k_i *= _stiffness_factor(p, INNER_RACE, ang_i - iphi)
             if delta > 0.0:
                 q_i = _normal_force(k_i, delta, delta_rate, chi)
                 u_ball = -rb * bw
@@ -349,8 +393,6 @@ def rhs(t, y, p, dydt, contact_out):
                 acc[2] -= ri * ft  # reaction torque; the ring's rotation is prescribed
 
         # --- cage pocket ---------------------------------------------------------------
-        pc = cos_c * p.pocket_cos[j] - sin_c * p.pocket_sin[j]
-        ps = sin_c * p.pocket_cos[j] + cos_c * p.pocket_sin[j]
         px = cx + rm * pc
         py = cy + rm * ps
         ex = bx - px
@@ -375,17 +417,26 @@ def rhs(t, y, p, dydt, contact_out):
         # --- edge elements of local defects ---------------------------------------------
         for m in range(n_edges):
             body = p.edge_body[m]
+            gap = p.edge_gap[m]
             if body == OUTER_RING or body == INNER_RING:
+                # an edge element only acts while the ball is over its gap, where the race
+                # surface is cut away (otherwise the contact would count twice)
+                if gap >= 0:
+                    theta = ang_o - ophi if body == OUTER_RING else ang_i - iphi
+                    if not _in_window(theta, p.gap_center_rad[gap], p.gap_half_width_rad[gap]):
+                        continue
                 rx0, ry0 = (ox, oy) if body == OUTER_RING else (ix, iy)
-                phi0 = ophi if body == OUTER_RING else iphi
-                a = p.edge_angle_rad[m] + phi0
-                exm = rx0 + p.edge_center_radius_m[m] * np.cos(a)
-                eym = ry0 + p.edge_center_radius_m[m] * np.sin(a)
+                cphi, sphi = (cos_o, sin_o) if body == OUTER_RING else (cos_i, sin_i)
+                rc = p.edge_center_radius_m[m]
+                exm = rx0 + rc * (p.edge_cos[m] * cphi - p.edge_sin[m] * sphi)
+                eym = ry0 + rc * (p.edge_sin[m] * cphi + p.edge_cos[m] * sphi)
                 gx = bx - exm
                 gy = by - eym
-                g = np.sqrt(gx * gx + gy * gy)
-                delta = rb + p.edge_radius_m[m] - g
-                if delta > 0.0:
+                reach = rb + p.edge_radius_m[m]
+                g2 = gx * gx + gy * gy
+                if g2 < reach * reach:
+                    g = np.sqrt(g2)
+                    delta = reach - g
                     nx = gx / g
                     ny = gy / g
                     w0 = ow if body == OUTER_RING else iw
@@ -409,6 +460,11 @@ def rhs(t, y, p, dydt, contact_out):
                 evx = bvx - bw * lever_y
                 evy = bvy + bw * lever_x
                 for race in range(2):
+                    if gap >= 0:
+                        theta = ang_o - bphi if race == 0 else ang_i + np.pi - bphi
+                        if not _in_window(theta, p.gap_center_rad[gap],
+                                          p.gap_half_width_rad[gap]):
+                            continue
                     rx0, ry0 = (ox, oy) if race == 0 else (ix, iy)
                     vx0, vy0 = (ovx, ovy) if race == 0 else (ivx, ivy)
                     gx = exm - rx0
@@ -424,7 +480,8 @@ def rhs(t, y, p, dydt, contact_out):
                         sign = 1.0
                     if delta > 0.0:
                         delta_rate = -sign * ((evx - vx0) * nx + (evy - vy0) * ny)
-                        q_e = _normal_force(p.edge_hertz_n_m15[m], delta, delta_rate, chi)
+                        k_e = p.edge_hertz_n_m15[m] if race == 0 else p.edge_hertz_inner_n_m15[m]
+                        q_e = _normal_force(k_e, delta, delta_rate, chi)
                         fx = sign * q_e * nx
                         fy = sign * q_e * ny
                         fbx += fx

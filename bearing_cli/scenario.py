@@ -262,7 +262,11 @@ class Scenario(_Model):
 
     @model_validator(mode="after")
     def _geometry(self):
-        self.bearing.resolve()
+        from .faults import check_faults
+
+        geometry = self.bearing.resolve()
+        check_faults(self.faults, geometry, self.operating.shaft_speed_hz,
+                     self.sensor.sample_rate_hz)
         return self
 
     def geometry(self) -> BearingGeometry:

@@ -81,6 +81,28 @@ def _support_arrays(spec, n_dof, body):
     return 3 * body, np.array(k), np.array(c)
 
 
+def _kernel_fault_fields(arrays) -> dict:
+    """The fault arrays as kernel fields, with what the kernel derives once: which contacts
+    need their angles, and the edge elements' direction cosines."""
+    fields = arrays._asdict()
+    fields.pop("need_angles", None)
+    on = arrays.profile_on
+    balls = bool(on[2:].any() or (arrays.gap_surface >= 2).any())
+
+    def race(surface):
+        return bool(on[surface] or (arrays.gap_surface == surface).any()
+                    or (arrays.window_surface == surface).any() or balls)
+
+    active = on.copy()
+    active[np.unique(arrays.gap_surface)] = 1
+    fields["surface_active"] = active
+    fields["outer_angles"] = race(0)
+    fields["inner_angles"] = race(1)
+    fields["edge_cos"] = np.cos(arrays.edge_angle_rad)
+    fields["edge_sin"] = np.sin(arrays.edge_angle_rad)
+    return fields
+
+
 def build_model(scenario: Scenario) -> Model:
     """Geometry, masses, kernel parameters and quasi-static initial state of a scenario."""
     g = scenario.geometry()
@@ -163,7 +185,7 @@ def build_model(scenario: Scenario) -> Model:
         unbalance_n=op.unbalance_n,
         unbalance_phase_rad=math.radians(op.unbalance_phase_deg),
         shaft_accel_rad_s2=shaft_accel,
-        **arrays._asdict(),
+        **_kernel_fault_fields(arrays),
     )
 
     # Quasi-static start: balls on their kinematic orbit, ball 0 on the load line.

@@ -41,7 +41,7 @@ FAULT_CASES = {
          "n_components": 50}],
     "local defect (1 mm, outer race)": [
         {"kind": "local_defect", "surface": "outer_race", "position_deg": 0.0,
-         "width_mm": 1.0, "depth_um": 50.0}],
+         "width_mm": 1.0}],
 }
 
 
