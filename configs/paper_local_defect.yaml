@@ -11,7 +11,7 @@ name: 6003 at 576 Hz, 1 mm outer-race defect, 100 N unbalance
 bearing: "6003"
 operating:
   shaft_speed_hz: 576
-  radial_load_n: 100
+  radial_load_n: 20
   unbalance_n: 100
   gravity: {enabled: false}
 faults:

@@ -10,7 +10,7 @@ name: 6003 at 530 Hz, 100 N unbalance, 1.3 um outer-race roughness
 bearing: "6003"
 operating:
   shaft_speed_hz: 530
-  radial_load_n: 100
+  radial_load_n: 20
   unbalance_n: 100
   gravity: {enabled: false}
 faults:

@@ -1,7 +1,8 @@
 """Speed of the engine on the paper's 6003 case (scripts/bench.py).
 
-Runs the paper's pump bearing (6003, 530 Hz, 100 N unbalance, 100 N radial load, the full
-model) for 1 s at 100 kHz, healthy and with the faults the fault models provide, and
+Runs the paper's pump bearing (6003, 530 Hz, 100 N unbalance, 20 N radial preload, the
+full model; configs/paper_6003_healthy.yaml) for 1 s at 100 kHz, healthy, with the
+paper's 1.3 um outer-race roughness and with its 1 mm outer-race defect, and
 prints wall time, real-time factor (simulated seconds per wall second, one core), RHS
 evaluations and nanoseconds per evaluation. The speed ratio against scipy's
 ``solve_ivp`` (RK45: the same Dormand-Prince pair, same tolerances) integrating the same
@@ -18,46 +19,30 @@ from __future__ import annotations
 import argparse
 import platform
 import time
+from pathlib import Path
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from bearing_cli.scenario import scenario_from_dict
+from bearing_cli.scenario import load_scenario
 from bearing_cli.simulation import build_model, rhs_python, simulate, tolerances
 
-PAPER_CASE = {
-    "name": "paper 6003 case",
-    "bearing": "6003",
-    "operating": {"shaft_speed_hz": 530.0, "radial_load_n": 100.0, "unbalance_n": 100.0,
-                  "gravity": {"enabled": False}},
-    "sensor": {"sample_rate_hz": 100_000.0},
-    "simulation": {"duration_s": 1.0, "warmup_s": 0.01},
-    "seed": 1,
-}
-
-FAULT_CASES = {
-    "roughness (50 components, 1.3 um, outer race)": [
-        {"kind": "roughness", "surface": "outer_race", "max_deviation_um": 1.3,
-         "n_components": 50}],
-    "local defect (1 mm, outer race)": [
-        {"kind": "local_defect", "surface": "outer_race", "position_deg": 0.0,
-         "width_mm": 1.0}],
+CONFIGS = Path(__file__).resolve().parents[1] / "configs"
+CASES = {
+    "healthy": "paper_6003_healthy.yaml",
+    "roughness (50 components, 1.3 um, outer race)": "paper_unbalance_roughness.yaml",
+    "local defect (1 mm, outer race, 576 Hz)": "paper_local_defect.yaml",
 }
 
 
-def _scenario(duration: float, faults=None):
-    data = {**PAPER_CASE, "simulation": {**PAPER_CASE["simulation"], "duration_s": duration}}
-    if faults:
-        data["faults"] = faults
-    return scenario_from_dict(data, "bench")
+def _scenario(duration: float, config: str = CASES["healthy"]):
+    scenario = load_scenario(CONFIGS / config)
+    scenario.simulation.duration_s = duration
+    return scenario
 
 
-def run_case(label: str, duration: float, faults=None) -> dict:
-    try:
-        scenario = _scenario(duration, faults)
-    except Exception as exc:  # a fault kind not available in this build
-        print(f"{label}: skipped ({str(exc).splitlines()[0]})")
-        return {}
+def run_case(label: str, duration: float, config: str = CASES["healthy"]) -> dict:
+    scenario = _scenario(duration, config)
     t0 = time.perf_counter()
     result = simulate(scenario)
     wall = time.perf_counter() - t0
@@ -113,10 +98,10 @@ def main() -> None:
           f" python {platform.python_version()}; one core (numba is single-threaded)")
     run_case("warm-up (compile/cache load)", 0.01)
     healthy = run_case("healthy", args.duration)
-    for label, faults in FAULT_CASES.items():
-        res = run_case(label, args.duration, faults)
-        if res:
-            print(f"  cost over healthy: {100 * (res['wall'] / healthy['wall'] - 1):+.1f} %")
+    for label, config in list(CASES.items())[1:]:
+        res = run_case(label, args.duration, config)
+        print(f"  cost over healthy: {100 * (res['wall'] / healthy['wall'] - 1):+.1f} % wall,"
+              f" {100 * (res['ns_per_rhs'] / healthy['ns_per_rhs'] - 1):+.1f} % per RHS")
     ratio, _, _ = solve_ivp_ratio()
     print(f"RESULT rtf={healthy['rtf']:.2f} speedup_vs_solve_ivp={ratio:.0f}"
           f" ns_per_rhs={healthy['ns_per_rhs']:.0f}")
