@@ -82,7 +82,7 @@ def frequencies(
 
 
 # Modules that add commands with a ``register(app)`` function.
-_COMMAND_MODULES: list[str] = ["bearing_cli.cli_dataset"]
+_COMMAND_MODULES: list[str] = ["bearing_cli.cli_dataset", "bearing_cli.cli_features"]
 
 for _name in _COMMAND_MODULES:
     importlib.import_module(_name).register(app)

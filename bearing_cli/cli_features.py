@@ -1,0 +1,180 @@
+"""``bearing features`` and ``bearing plot``: thin commands over ``bearing_cli.features``
+and ``bearing_cli.plots``."""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import typer
+
+
+def _floats(text: str | None, option: str) -> tuple[float, ...] | None:
+    if text is None:
+        return None
+    try:
+        values = tuple(float(v) for v in text.replace(" ", "").split(",") if v)
+    except ValueError:
+        _fail(f"{option}: expected comma-separated numbers, got {text!r}")
+    if not values:
+        _fail(f"{option}: expected at least one number")
+    return values
+
+
+def _band(text: str, option: str) -> tuple[float, float]:
+    lo, sep, hi = text.partition(":")
+    try:
+        band = (float(lo), float(hi))
+    except ValueError:
+        band = None
+    if not sep or band is None or not 0 <= band[0] < band[1]:
+        _fail(f"{option}: expected LOW:HIGH in Hz with 0 <= LOW < HIGH, got {text!r}")
+    return band
+
+
+def _fail(message: str) -> None:
+    from .cli import fail
+
+    fail(message)
+
+
+def _progress():
+    last = [0.0]
+    tty = sys.stderr.isatty()
+
+    def report(done: int, total: int) -> None:
+        now = time.perf_counter()
+        if done == total or now - last[0] > (1.0 if tty else 10.0):
+            last[0] = now
+            typer.echo(f"features: {done}/{total} run(s)", err=True)
+
+    return report
+
+
+def features(
+    data: Path = typer.Argument(..., help="dataset (HDF5 written by bearing), or with --rank"
+                                " a feature table (.parquet/.csv)"),
+    output: Path = typer.Option(None, "-o", "--output",
+                                help="feature table to write, .parquet or .csv"
+                                     " (default: <data>.features.parquet)"),
+    jobs: int = typer.Option(-1, "-j", "--jobs", help="parallel workers (-1: all cores)"),
+    rank: bool = typer.Option(False, "--rank", help="print how well each feature separates"
+                              " the labels (Fisher score, mutual information), best first"),
+    label: str = typer.Option("fault_type", "--label", help="label column for --rank"),
+    by: str = typer.Option("fisher", "--by", help="--rank order: fisher or mi"),
+    top: int = typer.Option(25, "--top", help="rows of the --rank table to print (0: all)"),
+    orders: str = typer.Option(None, "--orders", help="generalised-norm orders p, e.g."
+                               " 0.5,1,2,3,4"),
+    derivatives: str = typer.Option(None, "--derivatives", help="real derivative orders"
+                                    " alpha, e.g. 0,0.5,1,1.5,2"),
+    bands: list[str] = typer.Option(None, "--bands", help="energy band LOW:HIGH in Hz"
+                                    " (repeat the option; replaces the default bands)"),
+    band: str = typer.Option(None, "--band", help="demodulation band LOW:HIGH in Hz"
+                             " (default: chosen by the fast kurtogram)"),
+    slip: float = typer.Option(0.02, "--slip", help="fault-line search window, +- fraction"),
+    nlevel: int = typer.Option(6, "--nlevel", help="deepest kurtogram level"),
+    channels: list[str] = typer.Option(None, "--channel", help="only this channel (repeat)"),
+    no_store: bool = typer.Option(False, "--no-store", help="do not store the features in"
+                                  " the dataset's /features group"),
+    recompute: bool = typer.Option(False, "--recompute", help="ignore stored features"),
+):
+    """Features of every run and channel of a dataset, as a training table."""
+    from .features import FeatureConfig
+    from .features.table import (
+        TABLE_SUFFIXES,
+        FeatureError,
+        check_output,
+        extract_dataset,
+        rank_features,
+        read_table,
+        tune_malloc,
+        write_table,
+    )
+    from .store import LockedError
+
+    tune_malloc()  # this process is ours: keep its temporaries in the heap
+
+    if jobs == 0:
+        _fail("-j/--jobs must be a positive number of workers or -1 (all cores)")
+    try:
+        if data.suffix.lower() in TABLE_SUFFIXES:
+            if not rank:
+                _fail(f"{data}: a feature table is only read with --rank; give a dataset"
+                      " (.h5) to compute features")
+            table = read_table(data)
+            source = f"{data}"
+        else:
+            kwargs = {}
+            if orders is not None:
+                kwargs["orders"] = _floats(orders, "--orders")
+            if derivatives is not None:
+                kwargs["derivatives"] = _floats(derivatives, "--derivatives")
+            if bands:
+                kwargs["bands_hz"] = tuple(_band(b, "--bands") for b in bands)
+            if band is not None:
+                kwargs["band_hz"] = _band(band, "--band")
+            if channels:
+                kwargs["channels"] = tuple(channels)
+            try:
+                config = FeatureConfig(slip=slip, nlevel=nlevel, **kwargs)
+            except ValueError as exc:
+                _fail(str(exc))
+            if output is None:
+                output = data.with_name(data.stem + ".features.parquet")
+            check_output(output)
+            result = extract_dataset(data, config, n_jobs=jobs, save=not no_store,
+                                     recompute=recompute, progress=_progress())
+            table = result.table
+            if not len(table):
+                _fail(f"{data}: no finished run to compute features of")
+            write_table(table, output)
+            stored = f"; stored in {data}:/features" if result.stored else ""
+            typer.echo(
+                f"wrote {output}: {len(table)} run(s) x {len(result.feature_columns)}"
+                f" feature column(s) over {result.n_channels} channel(s); {result.n_computed}"
+                f" computed, {result.n_reused} current{stored} ({result.wall_time_s:.1f} s)")
+            source = f"{output}"
+        if rank:
+            ranked = rank_features(table, label=label, by=by)
+            shown = ranked if top <= 0 else ranked.head(top)
+            order = "Fisher score" if by == "fisher" else "mutual information"
+            typer.echo(f"features ranked by {order} for {label!r} ({len(table)} runs,"
+                       f" {source}):")
+            typer.echo(shown.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+    except (FeatureError, LockedError) as exc:
+        _fail(str(exc))
+
+
+def plot(
+    data: Path = typer.Argument(..., help="dataset (HDF5 written by bearing)"),
+    run: str = typer.Option(..., "--run", help="run id (recording_id) or a unique prefix"),
+    output: Path = typer.Option(..., "-o", "--output", help="figure file: .png, .pdf or .svg"),
+    kind: str = typer.Option("all", "--kind", help="all, time, zoom, spectrum, envelope or"
+                             " kurtogram"),
+    channel: str = typer.Option(None, "--channel", help="channel (default: the first)"),
+    band: str = typer.Option(None, "--band", help="demodulation band LOW:HIGH in Hz"
+                             " (default: chosen by the fast kurtogram)"),
+    nlevel: int = typer.Option(6, "--nlevel", help="deepest kurtogram level"),
+    revolutions: float = typer.Option(3.0, "--revolutions", help="length of the zoom"),
+):
+    """Figure of one run: signal, zoom, spectrum, envelope spectrum, kurtogram."""
+    from .features.table import FeatureError
+    from .plots import plot_run
+
+    band_hz = _band(band, "--band") if band is not None else None
+    if not revolutions > 0:
+        _fail(f"--revolutions must be > 0, got {revolutions:g}")
+    try:
+        path = plot_run(data, run, output, kind=kind, channel=channel, band_hz=band_hz,
+                        nlevel=nlevel, revolutions=revolutions)
+    except FeatureError as exc:
+        _fail(str(exc))
+    except ValueError as exc:  # e.g. a demodulation band above Nyquist
+        _fail(f"{data}: {exc}")
+    typer.echo(f"wrote {path}")
+
+
+def register(app: typer.Typer) -> None:
+    app.command("features")(features)
+    app.command("plot")(plot)

@@ -1,0 +1,111 @@
+"""All features of one channel, and the feature-set configuration and version."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+import scipy.fft as sp_fft
+
+from .envelope import envelope_features
+from .norms import DEFAULT_DERIVATIVES, DEFAULT_ORDERS, norm_features
+from .spectral import DEFAULT_BANDS_HZ, spectral_features
+from .time_domain import time_features
+
+# Bump when a definition changes: stored features with another version are recomputed.
+FEATURE_SET_VERSION = "1"
+
+FAULT_KEYS = ("ftf", "bpfo", "bpfi", "2bsf")
+
+
+@dataclass(frozen=True)
+class FeatureConfig:
+    """Parameters of the feature set (SI units, Hz). ``digest`` identifies it in the store.
+
+    ``band_hz=None``: demodulation band from the fast kurtogram down to ``nlevel``.
+    """
+
+    orders: tuple[float, ...] = DEFAULT_ORDERS
+    derivatives: tuple[float, ...] = DEFAULT_DERIVATIVES
+    bands_hz: tuple[tuple[float, float], ...] = DEFAULT_BANDS_HZ
+    slip: float = 0.02
+    shaft_tolerance: float = 0.01
+    harmonics: int = 3
+    band_hz: tuple[float, float] | None = None
+    nlevel: int = 6
+    channels: tuple[str, ...] | None = field(default=None)  # None: every 1-D channel
+
+    def __post_init__(self):
+        if any(p == 0 for p in self.orders):
+            raise ValueError("norm orders p must be non-zero")
+        if any(a < 0 for a in self.derivatives):
+            raise ValueError("derivative orders alpha must be >= 0")
+        for lo, hi in self.bands_hz:
+            if not 0 <= lo < hi:
+                raise ValueError(f"band ({lo:g}, {hi:g}) Hz: need 0 <= low < high")
+        if self.band_hz is not None and not 0 <= self.band_hz[0] < self.band_hz[1]:
+            raise ValueError(f"demodulation band {self.band_hz} Hz: need 0 <= low < high")
+        if not 0 <= self.slip < 0.5:
+            raise ValueError(f"slip must be in [0, 0.5), got {self.slip:g}")
+        if self.harmonics < 1 or self.nlevel < 1:
+            raise ValueError("harmonics and nlevel must be >= 1")
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d["version"] = FEATURE_SET_VERSION
+        return d
+
+    @property
+    def digest(self) -> str:
+        """Short hash of the version and every parameter."""
+        text = json.dumps(self.to_dict(), sort_keys=True, default=list)
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def fault_frequencies_hz(shaft_hz: float, orders: Mapping[str, float]) -> dict[str, float]:
+    """FTF, BPFO, BPFI and 2 x BSF in Hz from orders of the shaft speed (``bsf`` = BSF)."""
+    return {
+        "ftf": orders["ftf"] * shaft_hz,
+        "bpfo": orders["bpfo"] * shaft_hz,
+        "bpfi": orders["bpfi"] * shaft_hz,
+        "2bsf": 2.0 * orders["bsf"] * shaft_hz,
+    }
+
+
+def channel_features(
+    x,
+    fs: float,
+    shaft_hz: float,
+    fault_hz: Mapping[str, float],
+    config: FeatureConfig | None = None,
+) -> dict[str, float]:
+    """Every feature of one channel ``x`` sampled at ``fs`` Hz.
+
+    ``fault_hz`` maps names (``ftf``, ``bpfo``, ``bpfi``, ``2bsf``) to frequencies in Hz.
+    The signal is centred; one FFT is shared by norms, bands and demodulation. Keys are
+    stable for a given config (NaN where a feature is undefined, e.g. a band above Nyquist).
+    """
+    config = config or FeatureConfig()
+    x = np.asarray(x, dtype=float)
+    x = x - x.mean()
+    X = sp_fft.rfft(x)
+    out = time_features(x)
+    out.update(norm_features(x, fs, config.orders, config.derivatives, spectrum=X))
+    out.update(spectral_features(x, fs, shaft_hz, dict(fault_hz), config.bands_hz,
+                                 config.slip, config.shaft_tolerance, spectrum=X))
+    out.update(envelope_features(x, fs, fault_hz, config.band_hz, config.harmonics,
+                                 config.slip, config.nlevel, spectrum=X))
+    return out
+
+
+def feature_names(config: FeatureConfig | None = None,
+                  fault_names: Sequence[str] = FAULT_KEYS) -> list[str]:
+    """Names returned by ``channel_features`` for ``config`` (order as computed)."""
+    config = config or FeatureConfig()
+    rng = np.random.default_rng(0)
+    x = rng.standard_normal(4096)
+    faults = {name: 100.0 + 10 * i for i, name in enumerate(fault_names)}
+    return list(channel_features(x, 1e5, 50.0, faults, config))

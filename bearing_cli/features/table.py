@@ -1,0 +1,502 @@
+"""Features of a whole dataset: parallel, streamed extraction, storage and ranking.
+
+``extract_dataset(path)`` computes ``extract.channel_features`` for every channel of every
+finished run of a dataset written by ``bearing_cli.store``; joblib workers open the file
+read-only and read one run at a time, so memory stays at one run per worker. The result
+is the runs table (labels, operating point, swept parameters) joined with one column per
+``<channel>:<feature>``, one row per run.
+
+Stored in the dataset as the group ``/features`` (see ``write_feature_group``)::
+
+    /features                 attrs: feature_set_version, config_digest, config (JSON),
+                              computed_utc, bearing_version, n_runs, n_columns
+    /features/recording_id    (n_runs,) run ids
+    /features/fingerprint     (n_runs,) what identifies the run's samples (computed_utc
+                              and n_samples of /runs/<id>): a recomputed run is stale
+    /features/columns         (n_columns,) column names
+    /features/values          (n_runs, n_columns) float64, NaN where undefined
+
+A re-run computes only the runs whose row is missing, whose fingerprint changed, or all
+of them if the feature set's version or parameters (``config_digest``) changed. Writing
+follows the store's rule that a dataset is only ever replaced whole: the file is copied
+to ``<data>.tmp-<pid>``, the group written there, fsync-ed and renamed over the dataset,
+with the dataset's lock (``<data>.lock``) held for the whole invocation.
+
+``rank_features(table, label)`` scores how well each feature column separates the
+classes of ``label``: the Fisher score (between-class over within-class variance) and
+the mutual information with the label (equal-frequency bins).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import datetime as _dt
+import json
+import os
+import shutil
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pandas as pd
+
+from .. import store
+from .extract import FEATURE_SET_VERSION, FeatureConfig, channel_features, fault_frequencies_hz
+
+GROUP = "features"
+SEPARATOR = ":"  # column names are "<channel>:<feature>"
+TABLE_SUFFIXES = (".parquet", ".csv")
+
+
+class FeatureError(ValueError):
+    """Bad input for the feature commands; the message is meant for the user's screen."""
+
+
+# --- inputs ----------------------------------------------------------------------------
+def open_checked(path: str | Path) -> store.Dataset:
+    """``store.open_dataset`` with messages that say what is wrong with ``path``."""
+    path = Path(path)
+    if not path.exists():
+        raise FeatureError(f"{path}: no such file")
+    if path.is_dir():
+        raise FeatureError(f"{path}: is a directory, not a dataset file")
+    try:
+        is_hdf5 = h5py.is_hdf5(path)
+    except OSError as exc:
+        raise FeatureError(f"{path}: cannot read: {exc}") from None
+    if not is_hdf5:
+        raise FeatureError(f"{path}: not an HDF5 file (expected a dataset written by bearing)")
+    if not store.is_ours(path):
+        raise FeatureError(
+            f"{path}: an HDF5 file that bearing did not write (no bearing_format attribute)")
+    try:
+        return store.open_dataset(path)
+    except (store.StoreError, OSError, KeyError) as exc:
+        raise FeatureError(f"{path}: cannot read the dataset: {exc}") from None
+
+
+def check_output(path: str | Path, suffixes: Sequence[str] = TABLE_SUFFIXES) -> Path:
+    """Raise ``FeatureError`` unless a file can be written at ``path`` with a known suffix."""
+    path = Path(path)
+    if path.is_dir():
+        raise FeatureError(f"{path}: is a directory; give a file name")
+    if path.suffix.lower() not in suffixes:
+        raise FeatureError(f"{path}: unknown output format {path.suffix or '(none)'!r};"
+                           f" use one of {', '.join(suffixes)}")
+    parent = path.parent if str(path.parent) else Path(".")
+    if not parent.is_dir():
+        raise FeatureError(f"{path}: cannot write: the directory {parent} does not exist")
+    if not os.access(parent, os.W_OK | os.X_OK) or (path.exists()
+                                                     and not os.access(path, os.W_OK)):
+        raise FeatureError(f"{path}: cannot write: permission denied")
+    return path
+
+
+def run_shaft_hz(runs_row: pd.Series, parameters: dict | None = None) -> float:
+    """Mean shaft speed of a run, Hz: ``speed_rpm / 60``, or the mean of a linear ramp."""
+    start = float(runs_row["speed_rpm"]) / 60.0
+    if parameters:
+        op = parameters.get("scenario", {}).get("operating", {})
+        end = op.get("shaft_speed_end_hz")
+        if end:
+            return 0.5 * (float(op.get("shaft_speed_hz", start)) + float(end))
+    return start
+
+
+def fingerprint(attrs) -> str:
+    """Identity of a run's samples: when it was computed and how many samples it has."""
+    return f"{attrs.get('computed_utc', '')}|{int(attrs.get('n_samples', 0))}"
+
+
+# --- one run (in a worker) -------------------------------------------------------------
+_MALLOC_TUNED = False
+
+
+def tune_malloc() -> bool:
+    """Keep freed memory in this process's heap instead of returning it to the system.
+
+    The features allocate many temporaries of ~1 MB; glibc serves those with ``mmap`` and
+    unmaps them on ``free``, so every call page-faults them in again: about a quarter of
+    the time goes to the kernel. Raising ``M_MMAP_THRESHOLD`` to 32 MB and
+    ``M_TRIM_THRESHOLD`` to 256 MB (``mallopt(3)``) removes that; the process keeps up to
+    256 MB of freed memory. Used in the worker processes and by the command; a no-op
+    (False) where the C library has no ``mallopt``.
+    """
+    global _MALLOC_TUNED
+    if _MALLOC_TUNED:
+        return True
+    try:
+        import ctypes
+        import ctypes.util
+
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        m_trim_threshold, m_mmap_threshold = -1, -3
+        ok = libc.mallopt(m_mmap_threshold, 32 << 20) == 1
+        ok = ok and libc.mallopt(m_trim_threshold, 256 << 20) == 1
+    except (OSError, AttributeError):
+        return False
+    _MALLOC_TUNED = ok
+    return ok
+
+
+def run_features(path: str | Path, recording_id: str, speed_rpm: float,
+                 orders: dict[str, float], config: FeatureConfig,
+                 tune: bool = False) -> tuple[str, str, dict]:
+    """Features of every channel of one run, read from ``path`` opened read-only.
+
+    Returns ``(recording_id, fingerprint, {"<channel>:<feature>": value})``. Channels that
+    are not 1-D or not in ``config.channels`` (when given) are skipped. ``tune``: call
+    ``tune_malloc`` first (done in worker processes).
+    """
+    if tune:
+        tune_malloc()
+    out: dict[str, float] = {}
+    with h5py.File(path, "r") as f:
+        group = f["runs"][recording_id]
+        fp = fingerprint(group.attrs)
+        fs = float(group.attrs["fs"])
+        parameters = None
+        if "meta/parameters.json" in group:
+            parameters = json.loads(group["meta/parameters.json"].asstr()[()])
+        shaft_hz = run_shaft_hz(pd.Series({"speed_rpm": speed_rpm}), parameters)
+        fault_hz = fault_frequencies_hz(shaft_hz, orders)
+        names = [c[0] for c in json.loads(group.attrs["channels"])]
+        for name in names:
+            if config.channels is not None and name not in config.channels:
+                continue
+            ds = group[name]
+            if ds.ndim != 1 or ds.shape[0] < 64:
+                continue
+            x = ds[()]
+            feats = channel_features(x, fs, shaft_hz, fault_hz, config)
+            out.update({f"{name}{SEPARATOR}{k}": v for k, v in feats.items()})
+    return recording_id, fp, out
+
+
+# --- the features group ----------------------------------------------------------------
+@dataclass
+class StoredFeatures:
+    values: pd.DataFrame  # index recording_id, one column per feature
+    fingerprints: dict[str, str]
+    version: str
+    digest: str
+
+
+def read_feature_group(path: str | Path) -> StoredFeatures | None:
+    """The ``/features`` group of a dataset (None if there is none or it is unreadable)."""
+    try:
+        with h5py.File(path, "r") as f:
+            if GROUP not in f:
+                return None
+            g = f[GROUP]
+            ids = g["recording_id"].asstr()[()].tolist()
+            fps = g["fingerprint"].asstr()[()].tolist()
+            columns = g["columns"].asstr()[()].tolist()
+            values = g["values"][()] if len(ids) and len(columns) else np.zeros(
+                (len(ids), len(columns)))
+            return StoredFeatures(
+                values=pd.DataFrame(values, index=pd.Index(ids, name="recording_id"),
+                                    columns=columns),
+                fingerprints=dict(zip(ids, fps, strict=True)),
+                version=str(g.attrs.get("feature_set_version", "")),
+                digest=str(g.attrs.get("config_digest", "")),
+            )
+    except (OSError, KeyError, ValueError):
+        return None
+
+
+def _utc_now() -> str:
+    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+
+
+def _fsync(path: Path) -> None:
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def write_feature_group(path: str | Path, values: pd.DataFrame, fingerprints: dict[str, str],
+                        config: FeatureConfig) -> None:
+    """Replace the ``/features`` group of the dataset ``path`` (copy, write, rename).
+
+    Call with the dataset's lock held (``store.OutputLock``).
+    """
+    path = Path(path)
+    tmp = path.with_name(f"{path.name}.tmp-{os.getpid()}")
+    str_dt = h5py.string_dtype()
+    try:
+        shutil.copyfile(path, tmp)
+        with h5py.File(tmp, "a") as f:
+            if GROUP in f:
+                del f[GROUP]
+            g = f.create_group(GROUP)
+            ids = [str(i) for i in values.index]
+            g.create_dataset("recording_id", data=np.array(ids, dtype=object), dtype=str_dt)
+            g.create_dataset("fingerprint", data=np.array([fingerprints[i] for i in ids],
+                                                          dtype=object), dtype=str_dt)
+            g.create_dataset("columns", data=np.array(list(values.columns), dtype=object),
+                             dtype=str_dt)
+            data = values.to_numpy(dtype=float)
+            opts = {"compression": "gzip", "shuffle": True} if data.size else {}
+            g.create_dataset("values", data=data, **opts)
+            g.attrs.update({
+                "feature_set_version": FEATURE_SET_VERSION,
+                "config_digest": config.digest,
+                "config": json.dumps(config.to_dict(), sort_keys=True),
+                "computed_utc": _utc_now(),
+                "bearing_version": store.versions()["bearing"],
+                "n_runs": len(ids), "n_columns": len(values.columns),
+            })
+        _fsync(tmp)
+        os.replace(tmp, path)
+        _fsync(path.parent if str(path.parent) else Path("."))
+    except BaseException:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+        raise
+
+
+# --- the whole dataset -----------------------------------------------------------------
+@dataclass
+class FeatureResult:
+    table: pd.DataFrame  # runs table joined with the feature columns, one row per run
+    n_computed: int
+    n_reused: int
+    n_channels: int
+    stored: bool
+    wall_time_s: float
+
+    @property
+    def feature_columns(self) -> list[str]:
+        return feature_columns(self.table)
+
+
+def feature_columns(table: pd.DataFrame) -> list[str]:
+    """Columns named ``<channel>:<feature>``."""
+    return [c for c in table.columns if isinstance(c, str) and SEPARATOR in c]
+
+
+def _orders(row: pd.Series) -> dict[str, float]:
+    return {k: float(row[k]) for k in ("ftf", "bpfo", "bpfi", "bsf")}
+
+
+def extract_dataset(
+    path: str | Path,
+    config: FeatureConfig | None = None,
+    n_jobs: int = 1,
+    save: bool = True,
+    recompute: bool = False,
+    progress: Callable[[int, int], None] | None = None,
+) -> FeatureResult:
+    """Features of every finished run of the dataset ``path`` (see the module docstring).
+
+    ``save`` stores them in ``/features`` (reusing current rows unless ``recompute``);
+    ``progress(done, total)`` is called as runs finish. Raises ``FeatureError`` for bad
+    input and ``store.LockedError`` if another process writes the dataset.
+    """
+    from joblib import Parallel, delayed
+
+    started = time.perf_counter()
+    config = config or FeatureConfig()
+    path = Path(path)
+    dataset = open_checked(path)
+    dataset.close()
+    runs = dataset.runs
+    done_fs = runs.loc[runs["status"] == store.DONE, "fs"].astype(float)
+    if config.band_hz is not None and len(done_fs) and config.band_hz[0] >= done_fs.min() / 2:
+        raise FeatureError(f"demodulation band {config.band_hz[0]:g}-{config.band_hz[1]:g} Hz"
+                           f" starts above the Nyquist frequency {done_fs.min() / 2:g} Hz")
+    with contextlib.ExitStack() as stack:
+        if save:
+            _lock(stack, path)
+        done = runs[runs["status"] == store.DONE]
+        with h5py.File(path, "r") as f:
+            current_fp = {rid: fingerprint(f["runs"][rid].attrs)
+                          for rid in done["recording_id"]}
+        stored = None if recompute else read_feature_group(path)
+        reuse: list[str] = []
+        if stored is not None and stored.digest == config.digest \
+                and stored.version == FEATURE_SET_VERSION:
+            reuse = [rid for rid in done["recording_id"]
+                     if stored.fingerprints.get(rid) == current_fp[rid]]
+        reuse_set = set(reuse)
+        todo = done[~done["recording_id"].isin(reuse_set)]
+        workers = n_jobs != 1  # joblib runs n_jobs=1 in this process: leave it alone
+        tasks = [delayed(run_features)(str(path), row["recording_id"], float(row["speed_rpm"]),
+                                       _orders(row), config, workers)
+                 for _, row in todo.iterrows()]
+        results: dict[str, tuple[str, dict]] = {}
+        total = len(tasks)
+        if tasks:
+            parallel = Parallel(n_jobs=n_jobs, return_as="generator_unordered")
+            for i, (rid, fp, feats) in enumerate(parallel(tasks), start=1):
+                results[rid] = (fp, feats)
+                if progress is not None:
+                    progress(i, total)
+        columns: list[str] = []
+        seen: set[str] = set()
+        if reuse:
+            columns = list(stored.values.columns)
+            seen = set(columns)
+        for rid in todo["recording_id"]:
+            for c in results[rid][1]:
+                if c not in seen:
+                    seen.add(c)
+                    columns.append(c)
+        rows, fps = {}, {}
+        for rid in done["recording_id"]:
+            if rid in reuse_set:
+                rows[rid] = stored.values.loc[rid]
+                fps[rid] = stored.fingerprints[rid]
+            else:
+                rows[rid] = pd.Series(results[rid][1], dtype=float)
+                fps[rid] = results[rid][0]
+        values = pd.DataFrame([rows[rid].reindex(columns) for rid in done["recording_id"]],
+                              index=pd.Index(list(done["recording_id"]), name="recording_id"),
+                              columns=columns, dtype=float)
+        if save and (tasks or stored is None or set(stored.values.index) != set(values.index)):
+            write_feature_group(path, values, fps, config)
+    table = done.reset_index(drop=True).merge(values.reset_index(), on="recording_id",
+                                              how="left")
+    n_channels = len({c.split(SEPARATOR, 1)[0] for c in columns})
+    return FeatureResult(table=table, n_computed=len(tasks), n_reused=len(reuse),
+                         n_channels=n_channels, stored=save,
+                         wall_time_s=time.perf_counter() - started)
+
+
+def _lock(stack: contextlib.ExitStack, path: Path) -> None:
+    """Hold the dataset's lock in ``stack``; ``FeatureError`` if it cannot be taken."""
+    parent = path.parent if str(path.parent) else Path(".")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise FeatureError(f"{path}: cannot store features: the directory {parent} is not"
+                           " writable (use --no-store)")
+    try:
+        stack.enter_context(store.OutputLock(path))
+    except store.LockedError:
+        raise
+    except (store.StoreError, OSError) as exc:
+        raise FeatureError(f"{path}: cannot lock the dataset to store features: {exc}"
+                           " (use --no-store)") from None
+    store.clean_temporaries(path)  # of killed invocations, ours or a sweep's
+
+
+def write_table(table: pd.DataFrame, path: str | Path) -> Path:
+    """Write a feature table as Parquet or CSV (by suffix)."""
+    path = check_output(path)
+    if path.suffix.lower() == ".parquet":
+        table.to_parquet(path, index=False)
+    else:
+        table.to_csv(path, index=False)
+    return path
+
+
+def read_table(path: str | Path) -> pd.DataFrame:
+    """Read a feature table written by ``write_table`` (Parquet or CSV)."""
+    path = Path(path)
+    if not path.is_file():
+        raise FeatureError(f"{path}: no such file")
+    try:
+        if path.suffix.lower() == ".parquet":
+            return pd.read_parquet(path)
+        return pd.read_csv(path)
+    except Exception as exc:  # pyarrow and the csv parser raise many types
+        raise FeatureError(f"{path}: cannot read the table: {exc}") from None
+
+
+# --- ranking ---------------------------------------------------------------------------
+def fisher_score(values: np.ndarray, labels: np.ndarray) -> float:
+    """Fisher score ``sum_c n_c (mu_c - mu)^2 / sum_c n_c var_c`` of one feature.
+
+    Between-class over within-class scatter (Duda, Hart & Stork, *Pattern Classification*,
+    2nd ed., sec. 3.8; Gu, Li & Han, UAI 2011). ``inf`` when the classes are separated
+    and constant inside; 0 for a constant feature; NaN rows are dropped.
+    """
+    values = np.asarray(values, dtype=float)
+    labels = np.asarray(labels)
+    ok = np.isfinite(values)
+    values, labels = values[ok], labels[ok]
+    classes = np.unique(labels)
+    if classes.shape[0] < 2:
+        return float("nan")
+    mu = values.mean()
+    between = within = 0.0
+    for c in classes:
+        v = values[labels == c]
+        between += v.shape[0] * (v.mean() - mu) ** 2
+        within += v.shape[0] * v.var()
+    scale = max(abs(mu), float(np.max(np.abs(values))), 1e-300)
+    if within <= (1e-12 * scale) ** 2 * values.shape[0]:
+        return float("inf") if between > (1e-12 * scale) ** 2 * values.shape[0] else 0.0
+    return float(between / within)
+
+
+def mutual_information(values: np.ndarray, labels: np.ndarray, n_bins: int | None = None) -> float:
+    """Mutual information (bits) between a feature and the labels.
+
+    The feature is cut into ``n_bins`` equal-frequency bins (default ``min(10, n/5)``, at
+    least 2; a feature with fewer distinct values keeps them as bins), then
+    ``I = sum p(b, c) log2(p(b, c) / (p(b) p(c)))`` (plug-in estimator, Cover & Thomas
+    ch. 2). At most the label entropy; NaN rows are dropped.
+    """
+    values = np.asarray(values, dtype=float)
+    labels = np.asarray(labels)
+    ok = np.isfinite(values)
+    values, labels = values[ok], labels[ok]
+    n = values.shape[0]
+    if n < 2:
+        return float("nan")
+    distinct = np.unique(values)
+    if n_bins is None:
+        n_bins = int(min(10, max(2, n // 5)))
+    if distinct.shape[0] <= n_bins:
+        bins = np.searchsorted(distinct, values)
+    else:
+        # equal-frequency bins by rank; equal values share the bin of their first rank
+        first = np.searchsorted(np.sort(values), values, side="left")
+        bins = (first * n_bins) // n
+    _, label_idx = np.unique(labels, return_inverse=True)
+    joint = np.zeros((int(bins.max()) + 1, int(label_idx.max()) + 1))
+    np.add.at(joint, (bins, label_idx), 1.0)
+    joint /= n
+    pb = joint.sum(axis=1, keepdims=True)
+    pc = joint.sum(axis=0, keepdims=True)
+    nz = joint > 0
+    return float(np.sum(joint[nz] * np.log2(joint[nz] / (pb @ pc)[nz])))
+
+
+def rank_features(table: pd.DataFrame, label: str = "fault_type",
+                  columns: Sequence[str] | None = None, by: str = "fisher") -> pd.DataFrame:
+    """How well each feature separates the classes of ``label``, best first.
+
+    Columns of the result: ``feature``, ``fisher``, ``mutual_info_bits``, ``n``. ``by``:
+    ``fisher`` (ties broken by mutual information) or ``mi``. Raises ``FeatureError`` if
+    ``label`` is missing or has fewer than two classes.
+    """
+    if label not in table.columns:
+        raise FeatureError(f"no label column {label!r}; columns: "
+                           + ", ".join(c for c in table.columns if SEPARATOR not in c))
+    labels = table[label].astype(str).to_numpy()
+    if np.unique(labels).shape[0] < 2:
+        raise FeatureError(f"label {label!r} has a single class"
+                           f" ({labels[0] if labels.size else 'no runs'}); nothing to separate")
+    if by not in ("fisher", "mi"):
+        raise FeatureError(f"--by must be fisher or mi, got {by!r}")
+    cols = list(columns) if columns is not None else feature_columns(table)
+    if not cols:
+        raise FeatureError("the table has no feature columns (named <channel>:<feature>)")
+    rows = []
+    for c in cols:
+        v = pd.to_numeric(table[c], errors="coerce").to_numpy(dtype=float)
+        rows.append({"feature": c, "fisher": fisher_score(v, labels),
+                     "mutual_info_bits": mutual_information(v, labels),
+                     "n": int(np.isfinite(v).sum())})
+    ranked = pd.DataFrame(rows)
+    keys = ["fisher", "mutual_info_bits"] if by == "fisher" else ["mutual_info_bits", "fisher"]
+    ranked = ranked.sort_values(keys, ascending=False, na_position="last", kind="stable")
+    ranked.insert(0, "rank", np.arange(1, len(ranked) + 1))
+    return ranked.reset_index(drop=True)

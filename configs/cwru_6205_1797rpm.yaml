@@ -1,0 +1,36 @@
+# The CWRU Bearing Data Center rig, simulated: the drive-end 6205-2RS JEM SKF at 1797 rpm
+# (29.95 Hz, 0 hp motor load), healthy and with the 0.007 in (0.1778 mm) EDM faults of the
+# real set on the inner race, the outer race (centred at 6 o'clock, in the load zone) and
+# one ball, recorded by a 12 kHz and a 48 kHz drive-end accelerometer (two runs per
+# condition, one per sensor rate). The real faults are 0.011 in deep; a ball resting on
+# the edges of a 0.18 mm gap sinks about 1 um, so the bottom is never touched and the
+# depth is left out (bearing_cli.faults). The rig does not document the radial load on
+# the drive-end bearing: 300 N stands for the rotor weight share and belt-free coupling;
+# gravity acts in the bearing plane (horizontal shaft). Labels are those of bearing-datasets
+# (fault_type normal / inner / outer / rolling_element, fault_size_mm 0.1778), so the
+# signals table concatenates with the real CWRU metadata.
+#   bearing sweep configs/cwru_6205_1797rpm.yaml -o cwru_sim.h5
+name: cwru-sim 6205-2RS 1797 rpm
+bearing: 6205-2RS
+operating:
+  shaft_speed_hz: 29.95
+  radial_load_n: 300
+sensor:
+  sample_rate_hz: 12000
+  channels: [outer_ring.accel_x, outer_ring.accel_y]
+  noise: {accel_rms_m_s2: 0.05}
+simulation:
+  duration_s: 1.0
+  warmup_s: 0.05
+seed: 1797
+sweep:
+  grid:
+    sensor.sample_rate_hz: [12000, 48000]
+  zip:
+    - name: [healthy, inner race 0.007 in, outer race 0.007 in @ 6:00, ball 0.007 in]
+      faults:
+        - []
+        - [{kind: local_defect, surface: inner_race, position_deg: 270, width_mm: 0.1778}]
+        - [{kind: local_defect, surface: outer_race, position_deg: 270, width_mm: 0.1778}]
+        - [{kind: local_defect, surface: ball, ball_index: 0, position_deg: 0,
+            width_mm: 0.1778}]

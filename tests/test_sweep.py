@@ -1,0 +1,172 @@
+"""Sweep expansion, run ids and seeds (no simulation)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+
+import pytest
+import yaml
+
+from bearing_cli.scenario import ScenarioError
+from bearing_cli.sweep import Range, derive_seed, expand, run_id_of
+
+BASE = """
+name: tiny
+bearing: "6003"
+operating: {shaft_speed_hz: 100, radial_load_n: 100}
+sensor: {sample_rate_hz: 20000}
+simulation: {duration_s: 0.01, warmup_s: 0.002}
+seed: 1
+"""
+
+
+def plan_of(sweep: str, base: str = BASE):
+    text = base + textwrap.dedent(sweep)
+    return expand(yaml.safe_load(text), text, "cfg.yaml")
+
+
+def error_of(sweep: str, base: str = BASE) -> str:
+    with pytest.raises(ScenarioError) as info:
+        plan_of(sweep, base)
+    return str(info.value)
+
+
+def test_cartesian_product_of_lists_ranges_zip_and_repeats():
+    plan = plan_of("""
+    sweep:
+      grid:
+        operating.shaft_speed_hz: [50, 100, 150]
+        operating.radial_load_n: {start: 10, stop: 1000, num: 3, scale: log}
+      zip:
+        - {structure.contact.damping_s_per_m: [0.1, 0.3], name: [soft, hard]}
+      repeats: 2
+    """)
+    assert len(plan.runs) == 3 * 3 * 2 * 2
+    assert plan.paths == ["operating.shaft_speed_hz", "operating.radial_load_n",
+                          "structure.contact.damping_s_per_m", "name"]
+    loads = sorted({r.resolved["operating"]["radial_load_n"] for r in plan.runs})
+    assert loads == [10.0, 100.0, 1000.0]
+    pairs = {(r.resolved["structure"]["contact"]["damping_s_per_m"], r.resolved["name"])
+             for r in plan.runs}
+    assert pairs == {(0.1, "soft"), (0.3, "hard")}  # zipped, not crossed
+    assert len({r.run_id for r in plan.runs}) == len(plan.runs)
+    assert len({r.seed for r in plan.runs}) == len(plan.runs)
+    assert {r.repeat for r in plan.runs} == {0, 1}
+
+
+def test_ranges_include_both_ends_and_are_rounded():
+    assert Range(start=0.1, stop=0.3, num=3).values() == [0.1, 0.2, 0.3]
+    assert Range(start=1, stop=1000, num=4, scale="log").values() == [1, 10, 100, 1000]
+    assert Range(start=5, stop=9, num=1).values() == [5.0]
+
+
+def test_ids_and_seeds_do_not_depend_on_order():
+    a = plan_of("sweep: {grid: {operating.shaft_speed_hz: [50, 100, 150]}, repeats: 2}")
+    b = plan_of("sweep: {grid: {operating.shaft_speed_hz: [150, 50, 100]}, repeats: 2}")
+    key = {(r.resolved["operating"]["shaft_speed_hz"], r.repeat): (r.run_id, r.seed)
+           for r in a.runs}
+    assert key == {(r.resolved["operating"]["shaft_speed_hz"], r.repeat): (r.run_id, r.seed)
+                   for r in b.runs}
+    # adding an axis value leaves the other runs as they were
+    c = plan_of("sweep: {grid: {operating.shaft_speed_hz: [50, 100, 150, 200]}, repeats: 2}")
+    assert set(a.run_ids) < set(c.run_ids)
+
+
+def test_seed_and_id_come_from_the_run():
+    plan = plan_of("sweep: {grid: {operating.shaft_speed_hz: [50]}, repeats: 3}")
+    for run in plan.runs:
+        assert run.resolved["seed"] == run.seed
+        base = dict(run.resolved, seed=1)
+        assert derive_seed(base, run.repeat) == run.seed
+        assert run_id_of(run.resolved) == run.run_id
+        assert 0 <= run.seed < 2**63
+    other_base_seed = plan_of("sweep: {grid: {operating.shaft_speed_hz: [50]}, repeats: 3}",
+                              BASE.replace("seed: 1", "seed: 2"))
+    assert not set(other_base_seed.run_ids) & set(plan.run_ids)
+
+
+def test_ids_are_stable_across_processes():
+    plan = plan_of("sweep: {grid: {operating.shaft_speed_hz: [50, 75.5]}, repeats: 2}")
+    code = textwrap.dedent(f"""
+        import yaml
+        from bearing_cli.sweep import expand
+        text = {BASE + "sweep: {grid: {operating.shaft_speed_hz: [50, 75.5]}, repeats: 2}"!r}
+        print(" ".join(expand(yaml.safe_load(text), text, "x").run_ids))
+    """)
+    for hashseed in ("0", "12345"):
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                             check=True, env={"PYTHONHASHSEED": hashseed, "PATH": ""})
+        assert out.stdout.split() == plan.run_ids
+
+
+def test_plain_scenario_is_one_run_with_its_own_seed():
+    plan = plan_of("")
+    assert len(plan.runs) == 1 and plan.runs[0].seed == 1 and plan.spec is None
+
+
+def test_sweep_fills_a_required_field_missing_from_the_base():
+    base = BASE.replace("operating: {shaft_speed_hz: 100, radial_load_n: 100}",
+                        "operating: {radial_load_n: 100}")
+    plan = plan_of("sweep: {grid: {operating.shaft_speed_hz: [50, 60]}}", base)
+    assert [r.resolved["operating"]["shaft_speed_hz"] for r in plan.runs] == [50, 60]
+
+
+def test_list_index_paths():
+    base = BASE + "faults: [{kind: waviness, surface: outer_race, amplitude_um: 0.1, order: 3}]\n"
+    plan = plan_of("sweep: {grid: {faults.0.amplitude_um: [0.1, 0.2]}}", base)
+    assert [r.resolved["faults"][0]["amplitude_um"] for r in plan.runs] == [0.1, 0.2]
+    msg = error_of("sweep: {grid: {faults.1.amplitude_um: [0.1]}}", base)
+    assert "faults" in msg and "no entry 1" in msg
+
+
+@pytest.mark.parametrize("sweep, expected", [
+    ("sweep: {grid: {operating.shaft_sped_hz: [1, 2]}}",
+     ["cfg.yaml: sweep.grid.operating.shaft_sped_hz", "does not exist",
+      "shaft_speed_hz"]),
+    ("sweep: {grid: {operating.shaft_speed_hz: [100, 5000]}}",
+     ["sweep.grid.operating.shaft_speed_hz = 5000", "operating.shaft_speed_hz",
+      "3000 Hz"]),
+    ("sweep: {grid: {simulation.duration_s: [0.01, 500]}}",
+     ["simulation.duration_s", "less than or equal to 100"]),
+    ("sweep: {grid: {operating.shaft_speed_hz: []}}", ["empty", "no runs"]),
+    ("sweep: {grid: {operating.shaft_speed_hz: {start: 1, stop: 2}}}",
+     ["sweep.grid.operating.shaft_speed_hz", "num"]),
+    ("sweep: {grid: {operating.shaft_speed_hz: [1]}, repeat: 3}",
+     ["sweep.repeat", "unknown key"]),
+    ("sweep: {repeats: 0}", ["sweep.repeats", "greater than or equal to 1"]),
+    ("sweep: {zip: [{operating.shaft_speed_hz: [1, 2], name: [a]}]}",
+     ["sweep.zip.0", "same length"]),
+    ("sweep: {grid: {operating.shaft_speed_hz: [1]}, zip: [{operating.shaft_speed_hz: [2]}]}",
+     ["swept twice"]),
+    ("sweep: {grid: {operating.shaft_speed_hz: [100, 100]}}", ["same scenario"]),
+    ("sweep: {grid: {operating.shaft_speed_hz.x: [1]}}", ["is a value"]),
+    ("sweep: {grid: {operating.radial_load_n: {start: 0, stop: 10, num: 3, scale: log}}}",
+     ["log range needs start > 0"]),
+])
+def test_bad_sweeps_name_the_field_and_what_is_allowed(sweep, expected):
+    msg = error_of(sweep)
+    for part in expected:
+        assert part in msg, msg
+
+
+def test_unknown_path_in_a_base_that_does_not_validate_alone():
+    base = BASE.replace("operating: {shaft_speed_hz: 100, radial_load_n: 100}",
+                        "operating: {radial_load_n: 100}")
+    msg = error_of("sweep: {grid: {operating.shaft_speed_hz: [50]}, zip: [{operating.foo:"
+                   " [1]}]}", base)
+    assert "sweep.zip.0" in msg and "operating.foo" in msg and "does not exist" in msg
+
+
+def test_sweeping_the_seed_keeps_the_given_value_in_its_own_column():
+    from bearing_cli import store
+
+    plan = plan_of("sweep: {grid: {seed: [1, 2, 3]}}")
+    assert len({r.seed for r in plan.runs}) == 3
+    records = {r.run_id: store.record_from_failure(r, store.FAILED, "x", 0.0, {})
+               for r in plan.runs}
+    runs, signals = store.build_tables(plan, records)
+    assert runs["sweep__seed"].tolist() == [1, 2, 3]
+    assert runs["seed"].tolist() == [r.seed for r in plan.runs]
+    assert set(runs["fault_type"]) == {"unknown"} and signals.empty
