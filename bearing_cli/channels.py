@@ -9,7 +9,7 @@ from __future__ import annotations
 import re
 from typing import NamedTuple
 
-from .kernel import (
+from .layout import (
     CAGE,
     CONTACT_CAGE,
     CONTACT_INNER,

@@ -48,6 +48,8 @@ def simulate(
         fail(str(exc))
     try:
         result = run_simulation(scenario, scenario_yaml=config.read_text())
+    except ScenarioError as exc:  # refused by the model (e.g. loads beyond its range)
+        fail(f"{config}: {exc}")
     except SimulationError as exc:
         fail(f"{config}: {exc}", EXIT_FAILED_RUNS)
     store.write_simulation(output, result, command=" ".join(["bearing", *sys.argv[1:]]))

@@ -153,6 +153,7 @@ def integrate(y0, t0, t_end, record_t0, record_dt, n_record, params, obs_kind, o
     while t < t_end:
         if n_acc + n_rej >= max_steps:
             status = TOO_MANY_STEPS
+            stats[T_FAIL] = t
             break
         if t + h > t_end:
             h = t_end - t

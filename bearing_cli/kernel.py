@@ -49,23 +49,24 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from .layout import (  # noqa: F401  (re-exported: the kernel's indices live there)
+    CAGE,
+    CONTACT_CAGE,
+    CONTACT_INNER,
+    CONTACT_OUTER,
+    FIRST_BALL,
+    FIRST_BALL_BODY,
+    INNER_RACE,
+    INNER_RING,
+    N_CONTACT_COLUMNS,
+    OUTER_RACE,
+    OUTER_RING,
+    SLIP_INNER,
+    SLIP_OUTER,
+    StateLayout,
+)
+
 TWO_PI = 2.0 * np.pi
-
-# Surfaces in the fault arrays.
-OUTER_RACE = 0
-INNER_RACE = 1
-FIRST_BALL = 2
-
-# Bodies.
-INNER_RING = 0
-OUTER_RING = 1
-CAGE = 2
-FIRST_BALL_BODY = 3
-
-# Columns of the per-ball contact output (``contact_out[j, column]``).
-CONTACT_INNER, CONTACT_OUTER, CONTACT_CAGE, SLIP_INNER, SLIP_OUTER = range(5)
-N_CONTACT_COLUMNS = 5
-
 
 class KernelParams(NamedTuple):
     """Everything the right-hand side needs, by name (SI units)."""
@@ -124,29 +125,6 @@ class KernelParams(NamedTuple):
     edge_sin: np.ndarray
     outer_angles: bool  # the outer contacts need their angles (a profile, gap or window)
     inner_angles: bool  # the same for the inner contacts
-
-
-class StateLayout(NamedTuple):
-    n_balls: int
-
-    @property
-    def n_bodies(self) -> int:
-        return self.n_balls + 3
-
-    @property
-    def n_dof(self) -> int:
-        return 3 * self.n_bodies
-
-    @property
-    def n_state(self) -> int:
-        return 2 * self.n_dof
-
-    def pos(self, body: int, k: int) -> int:
-        """Index of coordinate ``k`` (0 x, 1 y, 2 phi) of ``body`` in the state."""
-        return 3 * body + k
-
-    def vel(self, body: int, k: int) -> int:
-        return self.n_dof + 3 * body + k
 
 
 @njit(cache=True, inline="always", error_model="numpy")

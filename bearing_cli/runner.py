@@ -6,7 +6,8 @@ in ``<out>.parts/`` left by a killed invocation), sends the others to joblib
 it arrives, so the parent never holds more than a few runs), then assembles the dataset
 atomically (see ``store``). Runs that no longer belong to the config are dropped.
 
-A run whose simulation diverges (``SimulationError``) is stored with status ``failed``
+A run whose simulation diverges (``SimulationError``) or that the model refuses
+(``ScenarioError`` from the quasi-static start) is stored with status ``failed``
 and its error, and is not recomputed (the same inputs diverge again; ``retry_failed``
 forces it). Any other exception, or a worker that dies, gives status ``error``: stored,
 and recomputed by the next invocation. Progress goes to a rich bar on a terminal and
@@ -62,7 +63,7 @@ def simulate_run(run_id: str, resolved: dict) -> Outcome:
     """Simulate one run (in a worker); never raises."""
     from .faults import scenario_label
     from .result import SimulationError
-    from .scenario import Scenario
+    from .scenario import Scenario, ScenarioError
     from .simulation import simulate
 
     started = time.perf_counter()
@@ -73,7 +74,9 @@ def simulate_run(run_id: str, resolved: dict) -> Outcome:
         result = simulate(scenario)
         result.extras = {}  # not stored: keep the transfer to the parent small
         return Outcome(run_id, DONE, "", time.perf_counter() - started, result, label)
-    except SimulationError as exc:
+    except (SimulationError, ScenarioError) as exc:
+        # deterministic: a diverging run, or one the model refuses (loads beyond the
+        # elastic range, no static equilibrium), fails the same way every time
         return Outcome(run_id, FAILED, str(exc), time.perf_counter() - started,
                        label=label)
     except Exception as exc:  # noqa: BLE001 - recorded, the sweep goes on

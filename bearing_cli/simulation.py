@@ -214,15 +214,22 @@ def build_model(scenario: Scenario) -> Model:
         static = solve_static(problem)
     except StaticSolutionError:
         static = None
-    deepest = np.inf if static is None else max(
-        _hertz_deflection(static.inner_contact_n.max(), k_in),
-        _hertz_deflection(static.outer_contact_n.max(), k_out))
-    if deepest > MAX_ELASTIC_DEFLECTION * g.ball_diameter_m or static.residual_n > 1e-3:
+    loads = (f"radial {op.radial_load_n:g} N, unbalance {op.unbalance_n:g} N, gravity"
+             f" {'on' if op.gravity.enabled else 'off'}")
+    if static is None or static.residual_n > 1e-3:
         raise ScenarioError(
-            f"operating: the loads (radial {op.radial_load_n:g} N, unbalance"
-            f" {op.unbalance_n:g} N) press a ball {deepest * 1e6:.1f} um into its race, beyond"
-            f" the elastic range of Hertz contact ({MAX_ELASTIC_DEFLECTION:g} Dw ="
-            f" {MAX_ELASTIC_DEFLECTION * g.ball_diameter_m * 1e6:.0f} um); lower the loads"
+            f"operating / structure: the rings find no static equilibrium under the loads"
+            f" ({loads}): a ring needs support stiffness (structure.outer_ring.support,"
+            " structure.inner_ring.support) to carry a load, and the loads must stay within"
+            " the bearing's range"
+        )
+    deepest = max(_hertz_deflection(static.inner_contact_n.max(), k_in),
+                  _hertz_deflection(static.outer_contact_n.max(), k_out))
+    if deepest > MAX_ELASTIC_DEFLECTION * g.ball_diameter_m:
+        raise ScenarioError(
+            f"operating: the loads ({loads}) press a ball {deepest * 1e6:.1f} um into its"
+            f" race, beyond the elastic range of Hertz contact ({MAX_ELASTIC_DEFLECTION:g} Dw"
+            f" = {MAX_ELASTIC_DEFLECTION * g.ball_diameter_m * 1e6:.0f} um); lower the loads"
         )
 
     y0 = np.zeros(layout.n_state)

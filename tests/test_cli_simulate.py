@@ -82,9 +82,11 @@ def test_simulate_is_reproducible(tmp_path):
          ["sensor.channels", "outer_ring.accel_z", "allowed"]),
         ("bearing: 6003\noperating: {shaft_speed_hz: 530\nsimulation: {}\n",
          ["scenario.yaml:3:", "malformed YAML"]),
+        ({**SHORT, "operating": {**SHORT["operating"], "radial_load_n": 5e4}},
+         ["operating", "radial 50000 N", "elastic range"]),
     ],
     ids=["unknown-bearing", "balls-do-not-fit", "negative-size", "interference",
-         "negative-speed", "unknown-key", "unknown-channel", "malformed-yaml"],
+         "negative-speed", "unknown-key", "unknown-channel", "malformed-yaml", "overload"],
 )
 def test_bad_input_exit_2_nothing_written(tmp_path, text, expected):
     """Bad input: one clear message naming the field, the value and what is allowed; exit

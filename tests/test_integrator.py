@@ -111,5 +111,5 @@ def test_overload_is_refused_as_bad_input():
     integrating, naming the operating fields."""
     from bearing_cli.scenario import ScenarioError
 
-    with pytest.raises(ScenarioError, match="radial 1e\\+06 N"):
+    with pytest.raises(ScenarioError, match="operating.*radial 1e\\+06 N"):
         build_model(make_scenario(operating={"radial_load_n": 1e6}))
