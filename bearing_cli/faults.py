@@ -40,10 +40,22 @@ from . import surfaces
 from .geometry import BearingGeometry, kinematic_frequencies
 from .hertz import ContactCurvature, hertz_constant_exact
 
-PROFILE_TABLE_SIZE = 4096
+PROFILE_TABLE_SIZE = 4096  # the largest table
 # Highest order the table carries: 16 points per wave keep the cubic Hermite error of
 # sin(k theta) below (2 pi / 16)^4 / 384 = 6e-5 of its amplitude.
-MAX_TABLE_ORDER = PROFILE_TABLE_SIZE // 16
+POINTS_PER_WAVE = 16
+MAX_TABLE_ORDER = PROFILE_TABLE_SIZE // POINTS_PER_WAVE
+MIN_TABLE_SIZE = 256
+
+
+def profile_table_size(faults: list) -> int:
+    """Points of the periodic profile tables: a power of two with POINTS_PER_WAVE points
+    on the shortest wave of any profile (small tables stay in the L1 cache: the kernel
+    reads them at every contact)."""
+    orders = [f.order if isinstance(f, Waviness) else f.order_max
+              for f in faults if isinstance(f, Waviness | Roughness)]
+    need = POINTS_PER_WAVE * max(orders, default=1)
+    return int(min(PROFILE_TABLE_SIZE, max(MIN_TABLE_SIZE, 1 << (need - 1).bit_length())))
 # Depth given to a gap without ``depth_um``: far beyond any drop (O9: 65 um for a 1 mm gap
 # on the 6003's inner race), so its bottom is never touched.
 THROUGH_DEPTH_M = 1e-3
@@ -411,7 +423,7 @@ def fault_arrays(faults: list, geometry: BearingGeometry, seed: int, *,
     check_faults(faults, g, shaft_speed_hz, sample_rate_hz)
     z = g.n_balls
     n_surfaces = 2 + z
-    n = PROFILE_TABLE_SIZE
+    n = profile_table_size(faults)
     value = np.zeros((n_surfaces, n))
     slope = np.zeros((n_surfaces, n))
     profile_on = np.zeros(n_surfaces, dtype=np.int64)

@@ -76,7 +76,8 @@ def _error_norm(y, y_new, err, atol, rtol):
 @njit(cache=True)
 def _record(t, y, h, k1, k3, k4, k5, k6, k7, theta, params, obs_kind, obs_index, out_row,
             y_tmp, dydt_tmp, contact_tmp):
-    """Store the observables at ``t + theta h`` (dense output) into ``out_row``."""
+    """Store the observables at ``t + theta h`` (dense output) into ``out_row``; returns
+    whether the right-hand side was evaluated."""
     q1 = theta
     q2 = theta * theta
     q3 = q2 * theta
@@ -87,26 +88,28 @@ def _record(t, y, h, k1, k3, k4, k5, k6, k7, theta, params, obs_kind, obs_index,
     w5 = P[3, 1] * q2 + P[3, 2] * q3 + P[3, 3] * q4
     w6 = P[4, 1] * q2 + P[4, 2] * q3 + P[4, 3] * q4
     w7 = P[5, 1] * q2 + P[5, 2] * q3 + P[5, 3] * q4
-    for i in range(y.shape[0]):
-        y_tmp[i] = y[i] + h * (w1 * k1[i] + w3 * k3[i] + w4 * k4[i] + w5 * k5[i]
-                               + w6 * k6[i] + w7 * k7[i])
     need_rhs = False
     for m in range(obs_kind.shape[0]):
         if obs_kind[m] != 0:
             need_rhs = True
     if need_rhs:
+        for i in range(y.shape[0]):
+            y_tmp[i] = y[i] + h * (w1 * k1[i] + w3 * k3[i] + w4 * k4[i] + w5 * k5[i]
+                                   + w6 * k6[i] + w7 * k7[i])
         rhs(t + theta * h, y_tmp, params, dydt_tmp, contact_tmp)
     flat = contact_tmp.ravel()
     for m in range(obs_kind.shape[0]):
         kind = obs_kind[m]
+        i = obs_index[m]
         if kind == 0:
-            out_row[m] = y_tmp[obs_index[m]]
+            out_row[m] = y[i] + h * (w1 * k1[i] + w3 * k3[i] + w4 * k4[i] + w5 * k5[i]
+                                     + w6 * k6[i] + w7 * k7[i])
         elif kind == 1:
-            out_row[m] = dydt_tmp[obs_index[m]]
+            out_row[m] = dydt_tmp[i]
         elif kind == 2:
-            out_row[m] = flat[obs_index[m]]
+            out_row[m] = flat[i]
         else:
-            out_row[m] = np.max(contact_tmp[:, obs_index[m]])
+            out_row[m] = np.max(contact_tmp[:, i])
     return need_rhs
 
 

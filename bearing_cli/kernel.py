@@ -87,6 +87,7 @@ class KernelParams(NamedTuple):
     pocket_hunt_crossley_s_m: float
     pocket_cos: np.ndarray  # (Z,) cos(2 pi j / Z)
     pocket_sin: np.ndarray
+    pocket_angle_rad: np.ndarray  # (Z,) 2 pi j / Z
     inv_mass: np.ndarray  # (n_dof,) 1/m or 1/J; 0 for the prescribed inner-ring rotation
     mass: np.ndarray  # (n_dof,) m or J
     support_stiffness: np.ndarray  # (n_dof,) N/m or N m/rad, to ground
@@ -282,7 +283,7 @@ def rhs(t, y, p, dydt, contact_out):
         # pocket direction: also the reference for the contact angles (no arctan2)
         pc = cos_c * p.pocket_cos[j] - sin_c * p.pocket_sin[j]
         ps = sin_c * p.pocket_cos[j] + cos_c * p.pocket_sin[j]
-        pocket_angle = cphi + TWO_PI * j / z
+        pocket_angle = cphi + p.pocket_angle_rad[j]
         ang_o = 0.0
         ang_i = 0.0
 
@@ -290,8 +291,9 @@ def rhs(t, y, p, dydt, contact_out):
         dx = bx - ox
         dy = by - oy
         d = np.sqrt(dx * dx + dy * dy)
-        nx = dx / d
-        ny = dy / d
+        inv_d = 1.0 / d
+        nx = dx * inv_d
+        ny = dy * inv_d
         tx = -ny
         ty = nx
         rvx = bvx - ovx
@@ -305,11 +307,11 @@ def rhs(t, y, p, dydt, contact_out):
             if p.surface_active[OUTER_RACE] != 0:
                 dev, slope = surface_deviation(p, OUTER_RACE, ang_o - ophi)
                 delta -= dev
-                delta_rate -= slope * (vt / d - ow)
+                delta_rate -= slope * (vt * inv_d - ow)
             if p.surface_active[FIRST_BALL + j] != 0:
                 devb, slopeb = surface_deviation(p, FIRST_BALL + j, ang_o - bphi)
                 delta += devb
-                delta_rate += slopeb * (vt / d - bw)
+                delta_rate += slopeb * (vt * inv_d - bw)
             k_o *= _stiffness_factor(p, OUTER_RACE, ang_o - ophi)
         q_o = 0.0
         s_o = 0.0
@@ -335,8 +337,9 @@ def rhs(t, y, p, dydt, contact_out):
         # skip the square root for balls clear of the inner race (no deviation tables)
         if p.inner_angles or dx * dx + dy * dy < reach_inner_sq:
             d = np.sqrt(dx * dx + dy * dy)
-            nx = dx / d
-            ny = dy / d
+            inv_d = 1.0 / d
+            nx = dx * inv_d
+            ny = dy * inv_d
             tx = -ny
             ty = nx
             rvx = bvx - ivx
@@ -350,11 +353,11 @@ def rhs(t, y, p, dydt, contact_out):
                 if p.surface_active[INNER_RACE] != 0:
                     dev, slope = surface_deviation(p, INNER_RACE, ang_i - iphi)
                     delta += dev
-                    delta_rate += slope * (vt / d - iw)
+                    delta_rate += slope * (vt * inv_d - iw)
                 if p.surface_active[FIRST_BALL + j] != 0:
                     devb, slopeb = surface_deviation(p, FIRST_BALL + j, ang_i + np.pi - bphi)
                     delta += devb
-                    delta_rate += slopeb * (vt / d - bw)
+                    delta_rate += slopeb * (vt * inv_d - bw)
                 k_i *= _stiffness_factor(p, INNER_RACE, ang_i - iphi)
             if delta > 0.0:
                 q_i = _normal_force(k_i, delta, delta_rate, chi)

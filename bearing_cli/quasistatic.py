@@ -121,18 +121,47 @@ def _initial_guess_um(p: StaticProblem) -> np.ndarray:
     return np.concatenate([inner, outer]) * 1e6
 
 
+def _joint_residual(u_um, p: StaticProblem, e, push, r_mid):
+    """Force balance of both rings and of every ball (N), for ring offsets and ball radii
+    ``u_um = [inner xy, outer xy, r_j - r_mid]`` in micrometres."""
+    inner_xy = u_um[:2] * 1e-6
+    outer_xy = u_um[2:4] * 1e-6
+    balls = (r_mid + u_um[4:] * 1e-6)[:, None] * e
+    qi, qo, ni, no = _contacts(balls, inner_xy, outer_xy, p)
+    f_inner = p.inner_force_n - p.inner_support_n_per_m * inner_xy - (qi[:, None] * ni).sum(0)
+    f_outer = p.outer_force_n - p.outer_support_n_per_m * outer_xy + (qo[:, None] * no).sum(0)
+    f_balls = qo * np.einsum("ij,ij->i", no, e) - qi * np.einsum("ij,ij->i", ni, e) - push
+    return np.concatenate([f_inner, f_outer, f_balls])
+
+
 def solve_static(p: StaticProblem) -> StaticSolution:
-    """Ring offsets and ball positions in static equilibrium (least squares, tol ~1e-9 N)."""
+    """Ring offsets and ball positions in static equilibrium.
+
+    First the rings' balance with each ball's own balance nested inside (robust from any
+    start, a few iterations), then all of it at once by Levenberg-Marquardt from there
+    (fast and tight: residuals ~1e-9 N)."""
     scale = 1.0 + float(np.abs(p.inner_force_n).sum() + np.abs(p.outer_force_n).sum())
-    sol = least_squares(
+    rough = least_squares(
         lambda u: _ring_residual(u, p) / scale, _initial_guess_um(p), method="lm",
-        xtol=1e-14, ftol=1e-14, gtol=1e-14, x_scale=1.0, max_nfev=2000,
+        xtol=1e-6, ftol=1e-6, gtol=1e-10, max_nfev=200,
+    )
+    inner_xy = rough.x[:2] * 1e-6
+    outer_xy = rough.x[2:] * 1e-6
+    psi = np.asarray(p.ball_angles_rad, dtype=float)
+    e = np.stack([np.cos(psi), np.sin(psi)], axis=1)
+    push = p.centrifugal_n + e @ p.ball_weight_n
+    r_mid = 0.5 * (p.inner_race_radius_m + p.outer_race_radius_m)
+    radii = np.einsum("ij,ij->i", _balls(inner_xy, outer_xy, p), e)
+    u0 = np.concatenate([rough.x, (radii - r_mid) * 1e6])
+    sol = least_squares(
+        lambda u: _joint_residual(u, p, e, push, r_mid) / scale, u0, method="lm",
+        xtol=1e-15, ftol=1e-15, gtol=1e-15, x_scale="jac", max_nfev=500,
     )
     inner_xy = sol.x[:2] * 1e-6
-    outer_xy = sol.x[2:] * 1e-6
-    balls = _balls(inner_xy, outer_xy, p)
+    outer_xy = sol.x[2:4] * 1e-6
+    balls = (r_mid + sol.x[4:] * 1e-6)[:, None] * e
     qi, qo, _, _ = _contacts(balls, inner_xy, outer_xy, p)
-    residual = float(np.max(np.abs(_ring_residual(sol.x, p))))
+    residual = float(np.max(np.abs(_joint_residual(sol.x, p, e, push, r_mid))))
     return StaticSolution(inner_xy, outer_xy, balls, qi, qo, residual)
 
 

@@ -174,6 +174,7 @@ def build_model(scenario: Scenario) -> Model:
         pocket_hunt_crossley_s_m=st.contact.cage_pocket_damping_s_per_m,
         pocket_cos=np.cos(angles),
         pocket_sin=np.sin(angles),
+        pocket_angle_rad=angles,
         inv_mass=inv_mass,
         mass=mass,
         support_stiffness=stiffness,

@@ -190,21 +190,22 @@ def test_zero_size_faults_are_healthy():
 # --- arrays -----------------------------------------------------------------------------
 def test_profile_arrays_reproduce_the_requested_profile():
     """The outer-race table holds the roughness drawn from the seed (same seed: same table;
-    another seed: another), at PROFILE_TABLE_SIZE points with its analytic slope, and
-    reaches max |dr| = 1.3 um within the table's sampling of the peak (a node lies at most
-    pi/4096 from the peak; at order <= 60 that loses at most (pi 60/4096)^2/2 = 1.1e-3)."""
+    another seed: another), at 16 points per wave of its highest order (60 -> 1024 points)
+    with its analytic slope, and reaches max |dr| = 1.3 um within the table's sampling of
+    the peak (a node lies at most pi/1024 from the peak; at order <= 60 that loses at most
+    (pi 60/1024)^2/2 = 1.7e-2)."""
     sc = _scenario([{"kind": "roughness", "surface": "outer_race", "max_deviation_um": 1.3}])
     a = F.fault_arrays(sc.faults, G, 42)
     b = F.fault_arrays(sc.faults, G, 42)
     c = F.fault_arrays(sc.faults, G, 43)
     assert a.profile_on.tolist() == [1] + [0] * 11
-    assert a.profile_value_m.shape == (12, F.PROFILE_TABLE_SIZE)
+    assert a.profile_value_m.shape == (12, 1024) == (12, F.profile_table_size(sc.faults))
     np.testing.assert_array_equal(a.profile_value_m, b.profile_value_m)
     assert not np.array_equal(a.profile_value_m, c.profile_value_m)
     peak = np.abs(a.profile_value_m[0]).max()
-    assert 1.3e-6 * (1 - 1.1e-3) <= peak <= 1.3e-6 * (1 + 1e-12)
+    assert 1.3e-6 * (1 - 1.7e-2) <= peak <= 1.3e-6 * (1 + 1e-12)
     prof = F.surface_profile(sc.faults[0], 42, 0)
-    theta = np.arange(F.PROFILE_TABLE_SIZE) * 2 * np.pi / F.PROFILE_TABLE_SIZE
+    theta = np.arange(1024) * 2 * np.pi / 1024
     np.testing.assert_allclose(a.profile_slope_m_rad[0], surfaces.profile_slope(prof, theta),
                                rtol=0, atol=1e-18)
     assert a.need_angles
