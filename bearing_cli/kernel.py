@@ -167,23 +167,22 @@ def surface_deviation(p, surface, theta):
     slope = 0.0
     if p.profile_on[surface] != 0:
         n = p.profile_value_m.shape[1]
-        step = TWO_PI / n
-        u = _wrap(theta) / step
+        u = _wrap(theta) * (n / TWO_PI)
         i = int(u)
         if i >= n:
             i = n - 1
         f = u - i
         i1 = i + 1 if i + 1 < n else 0
+        step = TWO_PI / n
         v0 = p.profile_value_m[surface, i]
         v1 = p.profile_value_m[surface, i1]
         s0 = p.profile_slope_m_rad[surface, i] * step
         s1 = p.profile_slope_m_rad[surface, i1] * step
-        f2 = f * f
-        f3 = f2 * f
-        dev = ((2 * f3 - 3 * f2 + 1) * v0 + (f3 - 2 * f2 + f) * s0
-               + (-2 * f3 + 3 * f2) * v1 + (f3 - f2) * s1)
-        slope = ((6 * f2 - 6 * f) * v0 + (3 * f2 - 4 * f + 1) * s0
-                 + (-6 * f2 + 6 * f) * v1 + (3 * f2 - 2 * f) * s1) / step
+        # cubic Hermite in Horner form: v0 + f (s0 + f (c2 + f c3))
+        c2 = 3.0 * (v1 - v0) - 2.0 * s0 - s1
+        c3 = 2.0 * (v0 - v1) + s0 + s1
+        dev = v0 + f * (s0 + f * (c2 + f * c3))
+        slope = (s0 + f * (2.0 * c2 + 3.0 * f * c3)) * (n / TWO_PI)
     for g in range(p.gap_surface.shape[0]):
         if p.gap_surface[g] == surface and _in_window(
             theta, p.gap_center_rad[g], p.gap_half_width_rad[g]

@@ -7,7 +7,8 @@ prints wall time, real-time factor (simulated seconds per wall second, one core)
 evaluations and nanoseconds per evaluation. The speed ratio against scipy's
 ``solve_ivp`` (RK45: the same Dormand-Prince pair, same tolerances) integrating the same
 right-hand side un-compiled (``rhs.py_func``) is measured side by side on a short span
-and scaled per simulated second. The last line is
+and scaled per simulated second. Each case runs ``--repeat`` times (default 3) and the
+fastest is kept. The last line is
 
     RESULT rtf=<x> speedup_vs_solve_ivp=<y> ns_per_rhs=<z>
 
@@ -41,11 +42,16 @@ def _scenario(duration: float, config: str = CASES["healthy"]):
     return scenario
 
 
-def run_case(label: str, duration: float, config: str = CASES["healthy"]) -> dict:
+def run_case(label: str, duration: float, config: str = CASES["healthy"],
+             repeat: int = 1) -> dict:
+    """Simulate a case ``repeat`` times and keep the fastest (the machine is noisy; the
+    work is identical each time, so the minimum is the least disturbed)."""
     scenario = _scenario(duration, config)
-    t0 = time.perf_counter()
-    result = simulate(scenario)
-    wall = time.perf_counter() - t0
+    wall = np.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        result = simulate(scenario)
+        wall = min(wall, time.perf_counter() - t0)
     d = result.diagnostics
     span = scenario.simulation.duration_s + scenario.simulation.warmup_s
     out = {
@@ -93,13 +99,14 @@ def solve_ivp_ratio(span: float = 2e-3) -> tuple[float, float, float]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=1.0, help="simulated seconds")
+    parser.add_argument("--repeat", type=int, default=3, help="runs per case (best kept)")
     args = parser.parse_args()
     print(f"machine: {platform.machine()}, {platform.processor() or 'cpu'},"
           f" python {platform.python_version()}; one core (numba is single-threaded)")
     run_case("warm-up (compile/cache load)", 0.01)
-    healthy = run_case("healthy", args.duration)
+    healthy = run_case("healthy", args.duration, repeat=args.repeat)
     for label, config in list(CASES.items())[1:]:
-        res = run_case(label, args.duration, config)
+        res = run_case(label, args.duration, config, repeat=args.repeat)
         print(f"  cost over healthy: {100 * (res['wall'] / healthy['wall'] - 1):+.1f} % wall,"
               f" {100 * (res['ns_per_rhs'] / healthy['ns_per_rhs'] - 1):+.1f} % per RHS")
     ratio, _, _ = solve_ivp_ratio()
