@@ -46,8 +46,10 @@ class Channel(NamedTuple):
 
 def parse_channel(name: str) -> Channel:
     """Validate a channel name (``ValueError`` lists the allowed forms)."""
-    allowed = ("outer_ring.accel_x|accel_y|disp_x|disp_y, inner_ring.accel_x|accel_y|disp_x|"
-               "disp_y, cage.speed_hz, ball<j>.inner_force_n|outer_force_n|cage_force_n")
+    allowed = (
+        "outer_ring.accel_x|accel_y|disp_x|disp_y, inner_ring.accel_x|accel_y|disp_x|"
+        "disp_y, cage.speed_hz, ball<j>.inner_force_n|outer_force_n|cage_force_n"
+    )
     body, _, quantity = name.partition(".")
     if body in ("outer_ring", "inner_ring") and quantity in _RING_QUANTITIES:
         q, unit, axis = _RING_QUANTITIES[quantity]

@@ -71,16 +71,27 @@ def _dry_run(plan, output: Path | None, n_jobs: int) -> None:
             table.add_row("...", *[""] * (len(plan.paths) + 4))
         values = run.swept_values(plan.paths)
         src = stored.get(run.run_id)
-        table.add_row(str(run.index), run.run_id, *[_value(values[p]) for p in plan.paths],
-                      str(run.repeat), str(run.seed), src.record.status if src else "")
+        table.add_row(
+            str(run.index),
+            run.run_id,
+            *[_value(values[p]) for p in plan.paths],
+            str(run.repeat),
+            str(run.seed),
+            src.record.status if src else "",
+        )
     console.print(table)
     simulated = sum(r.simulated_s for r in plan.runs)
-    todo = [r for r in plan.runs if r.run_id not in stored
-            or stored[r.run_id].record.status == store.ERROR]
+    todo = [
+        r
+        for r in plan.runs
+        if r.run_id not in stored or stored[r.run_id].record.status == store.ERROR
+    ]
     todo_s = sum(r.simulated_s for r in todo)
     samples = sum(
         round(r.resolved["simulation"]["duration_s"] * r.resolved["sensor"]["sample_rate_hz"])
-        * len(r.resolved["sensor"]["channels"]) for r in plan.runs)
+        * len(r.resolved["sensor"]["channels"])
+        for r in plan.runs
+    )
     done = [s.record for s in stored.values() if s.record.status == store.DONE]
     rate, basis = DEFAULT_WALL_PER_SIMULATED_S, "default rate"
     if done:
@@ -111,19 +122,25 @@ def register(app: typer.Typer) -> None:
     @app.command()
     def sweep(
         config: Path = typer.Argument(..., help="config YAML: a scenario with a sweep: section"),
-        output: Path = typer.Option(None, "-o", "--output", help="HDF5 dataset to write or"
-                                    " update"),
+        output: Path = typer.Option(None, "-o", "--output", help="HDF5 dataset to write or update"),
         jobs: int = typer.Option(-1, "-j", "--jobs", help="worker processes (-1: all cores)"),
-        dry_run: bool = typer.Option(False, "--dry-run", help="print the grid and the"
-                                     " estimated cost; run nothing"),
-        recompute: bool = typer.Option(False, "--recompute", help="recompute every run, even"
-                                       " those already stored"),
-        retry_failed: bool = typer.Option(False, "--retry-failed", help="recompute runs that"
-                                          " failed (diverged) before"),
-        scheduler: str = typer.Option(None, "--scheduler", help="address of a Dask"
-                                      " scheduler (needs dask.distributed)"),
-        progress: bool = typer.Option(None, "--progress/--no-progress", help="progress bar"
-                                      " (default: when stderr is a terminal)"),
+        dry_run: bool = typer.Option(
+            False, "--dry-run", help="print the grid and the estimated cost; run nothing"
+        ),
+        recompute: bool = typer.Option(
+            False, "--recompute", help="recompute every run, even those already stored"
+        ),
+        retry_failed: bool = typer.Option(
+            False, "--retry-failed", help="recompute runs that failed (diverged) before"
+        ),
+        scheduler: str = typer.Option(
+            None, "--scheduler", help="address of a Dask scheduler (needs dask.distributed)"
+        ),
+        progress: bool = typer.Option(
+            None,
+            "--progress/--no-progress",
+            help="progress bar (default: when stderr is a terminal)",
+        ),
     ):
         """Simulate every run of a sweep into one HDF5 dataset (resumes, updates in place).
 
@@ -152,14 +169,24 @@ def register(app: typer.Typer) -> None:
             except ImportError:
                 _fail("--scheduler needs dask.distributed: pip install 'bearing[cluster]'")
         try:
-            summary = run_sweep(plan, output, n_jobs=jobs, command=_command(),
-                                recompute=recompute, retry_failed=retry_failed,
-                                scheduler=scheduler, tty=progress)
+            summary = run_sweep(
+                plan,
+                output,
+                n_jobs=jobs,
+                command=_command(),
+                recompute=recompute,
+                retry_failed=retry_failed,
+                scheduler=scheduler,
+                tty=progress,
+            )
         except store.StoreError as exc:
             _fail(str(exc))
         except KeyboardInterrupt:
-            typer.echo(f"interrupted: the finished runs are kept in {store.parts_dir(output)};"
-                       " run the same command again to resume", err=True)
+            typer.echo(
+                f"interrupted: the finished runs are kept in {store.parts_dir(output)};"
+                " run the same command again to resume",
+                err=True,
+            )
             raise typer.Exit(130) from None
         if summary.up_to_date:
             typer.echo(f"{output}: up to date ({summary.n_runs} runs); nothing recomputed")
@@ -186,8 +213,10 @@ def register(app: typer.Typer) -> None:
             typer.echo(f"{config}: valid scenario (1 run)")
         else:
             swept = ", ".join(plan.paths) or "nothing"
-            typer.echo(f"{config}: valid sweep: {len(plan.runs)} runs over {swept}"
-                       f" x {plan.spec.repeats} repeat(s)")
+            typer.echo(
+                f"{config}: valid sweep: {len(plan.runs)} runs over {swept}"
+                f" x {plan.spec.repeats} repeat(s)"
+            )
 
     @app.command()
     def schema():
@@ -213,36 +242,52 @@ def register(app: typer.Typer) -> None:
         runs, prov = ds.runs, ds.provenance
         console = _console()
         v = prov.get("versions", {})
-        console.print(f"[bold]{dataset}[/bold]: dataset {prov.get('dataset')!r}, format"
-                      f" {prov.get('format')} v{prov.get('format_version')}")
+        console.print(
+            f"[bold]{dataset}[/bold]: dataset {prov.get('dataset')!r}, format"
+            f" {prov.get('format')} v{prov.get('format_version')}"
+        )
         console.print(f"  written {prov.get('created_utc')} by {prov.get('command')!r}")
-        console.print(f"  bearing {v.get('bearing')}, python {v.get('python')}, numpy"
-                      f" {v.get('numpy')}, scipy {v.get('scipy')}, numba {v.get('numba')},"
-                      f" h5py {v.get('h5py')} (HDF5 {v.get('hdf5')}), pandas {v.get('pandas')}")
+        console.print(
+            f"  bearing {v.get('bearing')}, python {v.get('python')}, numpy"
+            f" {v.get('numpy')}, scipy {v.get('scipy')}, numba {v.get('numba')},"
+            f" h5py {v.get('h5py')} (HDF5 {v.get('hdf5')}), pandas {v.get('pandas')}"
+        )
         console.print(f"  config {prov.get('source')} (sha256 {prov.get('config_sha256')[:12]})")
         status = Counter(runs["status"])
-        console.print(f"runs: {len(runs)} (" + ", ".join(f"{n} {s}" for s, n in
-                                                          sorted(status.items())) + ")")
+        console.print(
+            f"runs: {len(runs)} (" + ", ".join(f"{n} {s}" for s, n in sorted(status.items())) + ")"
+        )
         labels = Counter(zip(runs["fault_type"], runs["fault_location"], strict=True))
-        console.print("labels: " + ", ".join(f"{t} @ {loc}: {n}" for (t, loc), n in
-                                             sorted(labels.items())))
+        console.print(
+            "labels: " + ", ".join(f"{t} @ {loc}: {n}" for (t, loc), n in sorted(labels.items()))
+        )
         swept = prov.get("swept", {})
         for p in swept:
             values = sorted({_value(x) for x in runs[p]})
             shown = ", ".join(values[:12]) + (", ..." if len(values) > 12 else "")
             console.print(f"  {swept[p]}: {len(values)} value(s): {shown}")
         channels = Counter(ds.signals.table["channel"]) if len(ds.signals.table) else {}
-        console.print("channels: " + (", ".join(f"{c} ({n})" for c, n in channels.items())
-                                      or "none"))
-        cols = ["recording_id", "status", "fault_type", "fault_location", "fault_size_mm",
-                *swept, "repetition", "fs", "n_samples", "wall_time_s"]
+        console.print(
+            "channels: " + (", ".join(f"{c} ({n})" for c, n in channels.items()) or "none")
+        )
+        cols = [
+            "recording_id",
+            "status",
+            "fault_type",
+            "fault_location",
+            "fault_size_mm",
+            *swept,
+            "repetition",
+            "fs",
+            "n_samples",
+            "wall_time_s",
+        ]
         table = Table()
         for c in cols:
             table.add_column(c, overflow="fold")
         rows = runs if all_rows or len(runs) <= 30 else runs.head(30)
         for _, r in rows.iterrows():
-            table.add_row(*[_value(r[c].item() if hasattr(r[c], "item") else r[c])
-                            for c in cols])
+            table.add_row(*[_value(r[c].item() if hasattr(r[c], "item") else r[c]) for c in cols])
         console.print(table)
         if len(rows) < len(runs):
             console.print(f"... {len(runs) - len(rows)} more (--all lists them)")

@@ -53,30 +53,48 @@ def _progress():
 
 
 def features(
-    data: Path = typer.Argument(..., help="dataset (HDF5 written by bearing), or with --rank"
-                                " a feature table (.parquet/.csv)"),
-    output: Path = typer.Option(None, "-o", "--output",
-                                help="feature table to write, .parquet or .csv"
-                                     " (default: <data>.features.parquet)"),
+    data: Path = typer.Argument(
+        ...,
+        help="dataset (HDF5 written by bearing), or with --rank a feature table (.parquet/.csv)",
+    ),
+    output: Path = typer.Option(
+        None,
+        "-o",
+        "--output",
+        help="feature table to write, .parquet or .csv (default: <data>.features.parquet)",
+    ),
     jobs: int = typer.Option(-1, "-j", "--jobs", help="parallel workers (-1: all cores)"),
-    rank: bool = typer.Option(False, "--rank", help="print how well each feature separates"
-                              " the labels (Fisher score, mutual information), best first"),
+    rank: bool = typer.Option(
+        False,
+        "--rank",
+        help="print how well each feature separates"
+        " the labels (Fisher score, mutual information), best first",
+    ),
     label: str = typer.Option("fault_type", "--label", help="label column for --rank"),
     by: str = typer.Option("fisher", "--by", help="--rank order: fisher or mi"),
     top: int = typer.Option(25, "--top", help="rows of the --rank table to print (0: all)"),
-    orders: str = typer.Option(None, "--orders", help="generalised-norm orders p, e.g."
-                               " 0.5,1,2,3,4"),
-    derivatives: str = typer.Option(None, "--derivatives", help="real derivative orders"
-                                    " alpha, e.g. 0,0.5,1,1.5,2"),
-    bands: list[str] = typer.Option(None, "--bands", help="energy band LOW:HIGH in Hz"
-                                    " (repeat the option; replaces the default bands)"),
-    band: str = typer.Option(None, "--band", help="demodulation band LOW:HIGH in Hz"
-                             " (default: chosen by the fast kurtogram)"),
+    orders: str = typer.Option(
+        None, "--orders", help="generalised-norm orders p, e.g. 0.5,1,2,3,4"
+    ),
+    derivatives: str = typer.Option(
+        None, "--derivatives", help="real derivative orders alpha, e.g. 0,0.5,1,1.5,2"
+    ),
+    bands: list[str] = typer.Option(
+        None,
+        "--bands",
+        help="energy band LOW:HIGH in Hz (repeat the option; replaces the default bands)",
+    ),
+    band: str = typer.Option(
+        None,
+        "--band",
+        help="demodulation band LOW:HIGH in Hz (default: chosen by the fast kurtogram)",
+    ),
     slip: float = typer.Option(0.02, "--slip", help="fault-line search window, +- fraction"),
     nlevel: int = typer.Option(6, "--nlevel", help="deepest kurtogram level"),
     channels: list[str] = typer.Option(None, "--channel", help="only this channel (repeat)"),
-    no_store: bool = typer.Option(False, "--no-store", help="do not store the features in"
-                                  " the dataset's /features group"),
+    no_store: bool = typer.Option(
+        False, "--no-store", help="do not store the features in the dataset's /features group"
+    ),
     recompute: bool = typer.Option(False, "--recompute", help="ignore stored features"),
 ):
     """Features of every run and channel of a dataset, as a training table."""
@@ -100,8 +118,10 @@ def features(
     try:
         if data.suffix.lower() in TABLE_SUFFIXES:
             if not rank:
-                _fail(f"{data}: a feature table is only read with --rank; give a dataset"
-                      " (.h5) to compute features")
+                _fail(
+                    f"{data}: a feature table is only read with --rank; give a dataset"
+                    " (.h5) to compute features"
+                )
             table = read_table(data)
             source = f"{data}"
         else:
@@ -123,8 +143,14 @@ def features(
             if output is None:
                 output = data.with_name(data.stem + ".features.parquet")
             check_output(output)
-            result = extract_dataset(data, config, n_jobs=jobs, save=not no_store,
-                                     recompute=recompute, progress=_progress())
+            result = extract_dataset(
+                data,
+                config,
+                n_jobs=jobs,
+                save=not no_store,
+                recompute=recompute,
+                progress=_progress(),
+            )
             table = result.table
             if not len(table):
                 _fail(f"{data}: no finished run to compute features of")
@@ -133,14 +159,14 @@ def features(
             typer.echo(
                 f"wrote {output}: {len(table)} run(s) x {len(result.feature_columns)}"
                 f" feature column(s) over {result.n_channels} channel(s); {result.n_computed}"
-                f" computed, {result.n_reused} current{stored} ({result.wall_time_s:.1f} s)")
+                f" computed, {result.n_reused} current{stored} ({result.wall_time_s:.1f} s)"
+            )
             source = f"{output}"
         if rank:
             ranked = rank_features(table, label=label, by=by)
             shown = ranked if top <= 0 else ranked.head(top)
             order = "Fisher score" if by == "fisher" else "mutual information"
-            typer.echo(f"features ranked by {order} for {label!r} ({len(table)} runs,"
-                       f" {source}):")
+            typer.echo(f"features ranked by {order} for {label!r} ({len(table)} runs, {source}):")
             typer.echo(shown.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
     except (FeatureError, LockedError) as exc:
         _fail(str(exc))
@@ -150,11 +176,15 @@ def plot(
     data: Path = typer.Argument(..., help="dataset (HDF5 written by bearing)"),
     run: str = typer.Option(..., "--run", help="run id (recording_id) or a unique prefix"),
     output: Path = typer.Option(..., "-o", "--output", help="figure file: .png, .pdf or .svg"),
-    kind: str = typer.Option("all", "--kind", help="all, time, zoom, spectrum, envelope or"
-                             " kurtogram"),
+    kind: str = typer.Option(
+        "all", "--kind", help="all, time, zoom, spectrum, envelope or kurtogram"
+    ),
     channel: str = typer.Option(None, "--channel", help="channel (default: the first)"),
-    band: str = typer.Option(None, "--band", help="demodulation band LOW:HIGH in Hz"
-                             " (default: chosen by the fast kurtogram)"),
+    band: str = typer.Option(
+        None,
+        "--band",
+        help="demodulation band LOW:HIGH in Hz (default: chosen by the fast kurtogram)",
+    ),
     nlevel: int = typer.Option(6, "--nlevel", help="deepest kurtogram level"),
     revolutions: float = typer.Option(3.0, "--revolutions", help="length of the zoom"),
 ):
@@ -166,8 +196,16 @@ def plot(
     if not revolutions > 0:
         _fail(f"--revolutions must be > 0, got {revolutions:g}")
     try:
-        path = plot_run(data, run, output, kind=kind, channel=channel, band_hz=band_hz,
-                        nlevel=nlevel, revolutions=revolutions)
+        path = plot_run(
+            data,
+            run,
+            output,
+            kind=kind,
+            channel=channel,
+            band_hz=band_hz,
+            nlevel=nlevel,
+            revolutions=revolutions,
+        )
     except FeatureError as exc:
         _fail(str(exc))
     except ValueError as exc:  # e.g. a demodulation band above Nyquist

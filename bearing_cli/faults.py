@@ -52,10 +52,15 @@ def profile_table_size(faults: list) -> int:
     """Points of the periodic profile tables: a power of two with POINTS_PER_WAVE points
     on the shortest wave of any profile (small tables stay in the L1 cache: the kernel
     reads them at every contact)."""
-    orders = [f.order if isinstance(f, Waviness) else f.order_max
-              for f in faults if isinstance(f, Waviness | Roughness)]
+    orders = [
+        f.order if isinstance(f, Waviness) else f.order_max
+        for f in faults
+        if isinstance(f, Waviness | Roughness)
+    ]
     need = POINTS_PER_WAVE * max(orders, default=1)
     return int(min(PROFILE_TABLE_SIZE, max(MIN_TABLE_SIZE, 1 << (need - 1).bit_length())))
+
+
 # Depth given to a gap without ``depth_um``: far beyond any drop (O9: 65 um for a 1 mm gap
 # on the 6003's inner race), so its bottom is never touched.
 THROUGH_DEPTH_M = 1e-3
@@ -87,16 +92,22 @@ class LocalDefect(_Fault):
 
     kind: Literal["local_defect"]
     position_deg: float = Field(
-        270.0, allow_inf_nan=False,
+        270.0,
+        allow_inf_nan=False,
         description="centre of the gap, degrees from +x in the surface's frame",
     )
     width_mm: float = Field(ge=0, allow_inf_nan=False, description="arc length of the gap, mm")
     depth_um: float | None = Field(
-        None, ge=0, allow_inf_nan=False,
+        None,
+        ge=0,
+        allow_inf_nan=False,
         description="depth of the gap, um; omit for a gap whose bottom is never touched",
     )
     edge_radius_mm: float = Field(
-        0.05, ge=1e-4, le=1.0, allow_inf_nan=False,
+        0.05,
+        ge=1e-4,
+        le=1.0,
+        allow_inf_nan=False,
         description="radius of the circular fault elements rounding each edge, mm",
     )
     n_edge_elements: int = Field(
@@ -107,8 +118,11 @@ class LocalDefect(_Fault):
     def _defect(self):
         if self.surface == "ball" and self.ball_index is None:
             raise ValueError("a local defect on a ball needs ball_index")
-        if self.depth_um is not None and self.depth_um > 0 and self.width_mm > 0 and (
-            self.edge_radius_mm * 1e3 > self.depth_um
+        if (
+            self.depth_um is not None
+            and self.depth_um > 0
+            and self.width_mm > 0
+            and (self.edge_radius_mm * 1e3 > self.depth_um)
         ):
             raise ValueError(
                 f"edge_radius_mm: a {self.edge_radius_mm:g} mm rounded edge needs a wall at"
@@ -142,9 +156,7 @@ class Roughness(_Fault):
     @model_validator(mode="after")
     def _orders(self):
         if self.order_min > self.order_max:
-            raise ValueError(
-                f"order_min ({self.order_min}) is above order_max ({self.order_max})"
-            )
+            raise ValueError(f"order_min ({self.order_min}) is above order_max ({self.order_max})")
         n = self.order_max - self.order_min + 1
         if self.n_components > n:
             raise ValueError(
@@ -166,13 +178,18 @@ class StiffnessWindow(_Fault):
     )
 
 
-FaultSpec = Annotated[LocalDefect | Waviness | Roughness | StiffnessWindow,
-                      Field(discriminator="kind")]
+FaultSpec = Annotated[
+    LocalDefect | Waviness | Roughness | StiffnessWindow, Field(discriminator="kind")
+]
 
 _SURFACE_INDEX = {"outer_race": 0, "inner_race": 1}
 _FAULT_TYPE = {"outer_race": "outer", "inner_race": "inner", "ball": "rolling_element"}
-_DETAIL = {"local_defect": "local", "waviness": "waviness", "roughness": "roughness",
-           "stiffness_window": "stiffness"}
+_DETAIL = {
+    "local_defect": "local",
+    "waviness": "waviness",
+    "roughness": "roughness",
+    "stiffness_window": "stiffness",
+}
 _TYPE_ORDER = ["inner", "outer", "rolling_element", "cage", "unbalance"]
 
 
@@ -215,16 +232,20 @@ class FaultArrays:
 
 # --- geometry of the surfaces ---------------------------------------------------------
 def _surface_radius(g: BearingGeometry, surface: str) -> float:
-    return {"outer_race": g.outer_race_radius_m, "inner_race": g.inner_race_radius_m,
-            "ball": g.ball_radius_m}[surface]
+    return {
+        "outer_race": g.outer_race_radius_m,
+        "inner_race": g.inner_race_radius_m,
+        "ball": g.ball_radius_m,
+    }[surface]
 
 
 def _groove_ratio(g: BearingGeometry, race: str) -> float:
     return g.outer_groove_ratio if race == "outer" else g.inner_groove_ratio
 
 
-def edge_hertz_constant(g: BearingGeometry, edge_radius_m: float, surface: str,
-                        race: str | None = None) -> float:
+def edge_hertz_constant(
+    g: BearingGeometry, edge_radius_m: float, surface: str, race: str | None = None
+) -> float:
     """``K`` (N/m^1.5) of a fault element of radius ``re`` (exact Hertz, ``hertz.py``).
 
     * race element (``surface`` outer_race / inner_race): the ball (``2/Dw`` both ways) on a
@@ -237,12 +258,14 @@ def edge_hertz_constant(g: BearingGeometry, edge_radius_m: float, surface: str,
     dw = g.ball_diameter_m
     if surface in ("outer_race", "inner_race"):
         r = "outer" if surface == "outer_race" else "inner"
-        curv = ContactCurvature(2.0 / dw, 2.0 / dw, 1.0 / edge_radius_m,
-                                -1.0 / (_groove_ratio(g, r) * dw))
+        curv = ContactCurvature(
+            2.0 / dw, 2.0 / dw, 1.0 / edge_radius_m, -1.0 / (_groove_ratio(g, r) * dw)
+        )
     else:
         rho_21 = 1.0 / g.inner_race_radius_m if race == "inner" else -1.0 / g.outer_race_radius_m
-        curv = ContactCurvature(1.0 / edge_radius_m, 2.0 / dw, rho_21,
-                                -1.0 / (_groove_ratio(g, race) * dw))
+        curv = ContactCurvature(
+            1.0 / edge_radius_m, 2.0 / dw, rho_21, -1.0 / (_groove_ratio(g, race) * dw)
+        )
     return hertz_constant_exact(curv, g.young_modulus_pa, g.poisson_ratio)
 
 
@@ -254,16 +277,17 @@ def defect_drop_m(g: BearingGeometry, surface: str, width_m: float) -> float:
         return surfaces.race_gap_drop_m(g.outer_race_radius_m, rb, width_m, "outer")
     if surface == "inner_race":
         return surfaces.race_gap_drop_m(g.inner_race_radius_m, rb, width_m, "inner")
-    return max(surfaces.ball_gap_drop_m(rb, g.outer_race_radius_m, width_m, "outer"),
-               surfaces.ball_gap_drop_m(rb, g.inner_race_radius_m, width_m, "inner"))
+    return max(
+        surfaces.ball_gap_drop_m(rb, g.outer_race_radius_m, width_m, "outer"),
+        surfaces.ball_gap_drop_m(rb, g.inner_race_radius_m, width_m, "inner"),
+    )
 
 
 def surface_speed_hz(g: BearingGeometry, surface: str, shaft_speed_hz: float) -> float:
     """Rate (rev/s) at which the contact travels round ``surface``, rolling without slip:
     cage speed on the outer race, shaft minus cage on the inner race, BSF on a ball."""
     kin = kinematic_frequencies(g, shaft_speed_hz)
-    return {"outer_race": kin.ftf, "inner_race": shaft_speed_hz - kin.ftf,
-            "ball": kin.bsf}[surface]
+    return {"outer_race": kin.ftf, "inner_race": shaft_speed_hz - kin.ftf, "ball": kin.bsf}[surface]
 
 
 def _ball_indices(fault, n_balls: int) -> list[int]:
@@ -280,8 +304,12 @@ def _profile_max_um(fault) -> float:
     return 0.0
 
 
-def fault_errors(faults: list, g: BearingGeometry, shaft_speed_hz: float | None = None,
-                 sample_rate_hz: float | None = None) -> list[tuple[str, str]]:
+def fault_errors(
+    faults: list,
+    g: BearingGeometry,
+    shaft_speed_hz: float | None = None,
+    sample_rate_hz: float | None = None,
+) -> list[tuple[str, str]]:
     """Faults the model cannot represent, as ``(field, message)`` pairs (empty if sound).
 
     ``field`` is ``faults.<i>.<key>``. The checks that need the speed and the sample rate run
@@ -293,8 +321,9 @@ def fault_errors(faults: list, g: BearingGeometry, shaft_speed_hz: float | None 
     for i, f in enumerate(faults):
         where = f"faults.{i}"
         if f.surface == "ball" and f.ball_index is not None and f.ball_index >= z:
-            errors.append((f"{where}.ball_index",
-                           f"the bearing has balls 0..{z - 1}, got {f.ball_index}"))
+            errors.append(
+                (f"{where}.ball_index", f"the bearing has balls 0..{z - 1}, got {f.ball_index}")
+            )
             continue
         radius = _surface_radius(g, f.surface)
         name = f.surface.replace("_", " ")
@@ -302,34 +331,51 @@ def fault_errors(faults: list, g: BearingGeometry, shaft_speed_hz: float | None 
             w = f.width_mm * 1e-3
             circumference = 2 * math.pi * radius
             if w >= circumference:
-                errors.append((f"{where}.width_mm",
-                               f"a {f.width_mm:g} mm gap is wider than the {name} itself"
-                               f" ({circumference * 1e3:.3f} mm round)"))
+                errors.append(
+                    (
+                        f"{where}.width_mm",
+                        f"a {f.width_mm:g} mm gap is wider than the {name} itself"
+                        f" ({circumference * 1e3:.3f} mm round)",
+                    )
+                )
                 continue
             try:
                 drop = defect_drop_m(g, f.surface, w)
             except ValueError:
-                limit = (2 * radius * math.asin(g.ball_radius_m / radius) if f.surface != "ball"
-                         else math.pi * g.ball_radius_m)
-                errors.append((f"{where}.width_mm",
-                               f"a {f.width_mm:g} mm gap on the {name} is wider than the ball"
-                               f" can bridge (at most {limit * 1e3:.3f} mm): the ball would"
-                               " fall in and meet the gap's walls, which are not modelled"))
+                limit = (
+                    2 * radius * math.asin(g.ball_radius_m / radius)
+                    if f.surface != "ball"
+                    else math.pi * g.ball_radius_m
+                )
+                errors.append(
+                    (
+                        f"{where}.width_mm",
+                        f"a {f.width_mm:g} mm gap on the {name} is wider than the ball"
+                        f" can bridge (at most {limit * 1e3:.3f} mm): the ball would"
+                        " fall in and meet the gap's walls, which are not modelled",
+                    )
+                )
                 continue
             if f.depth_um is not None and f.depth_um * 1e-6 > drop:
-                errors.append((
-                    f"{where}.depth_um",
-                    f"{f.depth_um:g} um is deeper than the ball can reach in a {f.width_mm:g}"
-                    f" mm gap on the {name}: resting on both edges it sinks only"
-                    f" {drop * 1e6:.2f} um (ORACLES O9), so it never touches a deeper bottom"
-                    f" and the depth changes nothing; give depth_um <= {drop * 1e6:.2f}, or"
-                    " leave it out for a gap whose bottom is never touched",
-                ))
+                errors.append(
+                    (
+                        f"{where}.depth_um",
+                        f"{f.depth_um:g} um is deeper than the ball can reach in a {f.width_mm:g}"
+                        f" mm gap on the {name}: resting on both edges it sinks only"
+                        f" {drop * 1e6:.2f} um (ORACLES O9), so it never touches a deeper bottom"
+                        f" and the depth changes nothing; give depth_um <= {drop * 1e6:.2f}, or"
+                        " leave it out for a gap whose bottom is never touched",
+                    )
+                )
             re = f.edge_radius_mm * 1e-3
             rho_e = radius + (re if f.surface == "outer_race" else -re)
             if rho_e <= re:
-                errors.append((f"{where}.edge_radius_mm",
-                               f"{f.edge_radius_mm:g} mm does not fit on the {name}"))
+                errors.append(
+                    (
+                        f"{where}.edge_radius_mm",
+                        f"{f.edge_radius_mm:g} mm does not fit on the {name}",
+                    )
+                )
                 continue
             half = w / (2 * radius) + math.asin(re / rho_e)
             key = (f.surface, f.ball_index)
@@ -337,8 +383,12 @@ def fault_errors(faults: list, g: BearingGeometry, shaft_speed_hz: float | None 
             for j, c2, half2 in windows.get(key, []):
                 sep = abs((c - c2 + math.pi) % (2 * math.pi) - math.pi)
                 if sep < half + half2:
-                    errors.append((f"{where}.position_deg",
-                                   f"this gap overlaps the gap of faults.{j} on the {name}"))
+                    errors.append(
+                        (
+                            f"{where}.position_deg",
+                            f"this gap overlaps the gap of faults.{j} on the {name}",
+                        )
+                    )
             windows.setdefault(key, []).append((i, c, half))
         if isinstance(f, Roughness | Waviness) and shaft_speed_hz and sample_rate_hz:
             k = f.order_max if isinstance(f, Roughness) else f.order
@@ -346,13 +396,15 @@ def fault_errors(faults: list, g: BearingGeometry, shaft_speed_hz: float | None 
             rate = surface_speed_hz(g, f.surface, shaft_speed_hz)
             limit = NYQUIST_SHARE * 0.5 * sample_rate_hz
             if k * rate > limit:
-                errors.append((
-                    f"{where}.{key}",
-                    f"order {k} on the {name} passes a contact at {k} x {rate:.1f} Hz ="
-                    f" {k * rate / 1e3:.1f} kHz, above the {limit / 1e3:.1f} kHz the record"
-                    f" resolves at sensor.sample_rate_hz = {sample_rate_hz:g} (0.84 x"
-                    f" Nyquist); at most order {int(limit // rate)} there",
-                ))
+                errors.append(
+                    (
+                        f"{where}.{key}",
+                        f"order {k} on the {name} passes a contact at {k} x {rate:.1f} Hz ="
+                        f" {k * rate / 1e3:.1f} kHz, above the {limit / 1e3:.1f} kHz the record"
+                        f" resolves at sensor.sample_rate_hz = {sample_rate_hz:g} (0.84 x"
+                        f" Nyquist); at most order {int(limit // rate)} there",
+                    )
+                )
     # radius deviations: the inward peaks met by one ball must fit in the radial play Pd/2
     play_um = 0.5 * g.clearance_m * 1e6
     inward = {"outer_race": 0.0, "inner_race": 0.0}
@@ -375,20 +427,26 @@ def fault_errors(faults: list, g: BearingGeometry, shaft_speed_hz: float | None 
     total = inward["outer_race"] + inward["inner_race"] + 2.0 * float(ball_dev.max(initial=0.0))
     if total > play_um + 1e-12:
         field = list(last_field.values())[-1]
-        errors.append((
-            field,
-            f"radius deviations of up to {total:g} um towards the balls (outer race"
-            f" {inward['outer_race']:g}, inner race {inward['inner_race']:g}, twice the ball's"
-            f" {float(ball_dev.max(initial=0.0)):g}) exceed the radial play Pd/2 ="
-            f" {play_um:g} um of this bearing: where the peaks meet, a ball would be squeezed"
-            " between the races with the rings centred; reduce the deviation or raise"
-            " bearing.clearance_um",
-        ))
+        errors.append(
+            (
+                field,
+                f"radius deviations of up to {total:g} um towards the balls (outer race"
+                f" {inward['outer_race']:g}, inner race {inward['inner_race']:g}, twice the ball's"
+                f" {float(ball_dev.max(initial=0.0)):g}) exceed the radial play Pd/2 ="
+                f" {play_um:g} um of this bearing: where the peaks meet, a ball would be squeezed"
+                " between the races with the rings centred; reduce the deviation or raise"
+                " bearing.clearance_um",
+            )
+        )
     return errors
 
 
-def check_faults(faults: list, g: BearingGeometry, shaft_speed_hz: float | None = None,
-                 sample_rate_hz: float | None = None) -> None:
+def check_faults(
+    faults: list,
+    g: BearingGeometry,
+    shaft_speed_hz: float | None = None,
+    sample_rate_hz: float | None = None,
+) -> None:
     """Raise ``ValueError`` naming every bad field (see ``fault_errors``)."""
     errors = fault_errors(faults, g, shaft_speed_hz, sample_rate_hz)
     if errors:
@@ -396,22 +454,30 @@ def check_faults(faults: list, g: BearingGeometry, shaft_speed_hz: float | None 
 
 
 # --- kernel arrays --------------------------------------------------------------------
-def surface_profile(fault, seed: int, fault_index: int, ball: int | None = None
-                    ) -> surfaces.Profile:
+def surface_profile(
+    fault, seed: int, fault_index: int, ball: int | None = None
+) -> surfaces.Profile:
     """The profile of a ``waviness`` or ``roughness`` entry (on ball ``ball``), from
     ``numpy.random.default_rng([seed, fault_index, ball])``: reproducible, and independent
     between entries and between balls."""
     if isinstance(fault, Waviness):
-        return surfaces.sinusoid_profile(fault.amplitude_um * 1e-6, fault.order,
-                                         math.radians(fault.phase_deg))
+        return surfaces.sinusoid_profile(
+            fault.amplitude_um * 1e-6, fault.order, math.radians(fault.phase_deg)
+        )
     rng = np.random.default_rng([seed, 0xFA, fault_index, 0 if ball is None else ball + 1])
-    return surfaces.random_profile(fault.n_components, fault.order_min, fault.order_max,
-                                   fault.max_deviation_um * 1e-6, rng)
+    return surfaces.random_profile(
+        fault.n_components, fault.order_min, fault.order_max, fault.max_deviation_um * 1e-6, rng
+    )
 
 
-def fault_arrays(faults: list, geometry: BearingGeometry, seed: int, *,
-                 shaft_speed_hz: float | None = None,
-                 sample_rate_hz: float | None = None) -> FaultArrays:
+def fault_arrays(
+    faults: list,
+    geometry: BearingGeometry,
+    seed: int,
+    *,
+    shaft_speed_hz: float | None = None,
+    sample_rate_hz: float | None = None,
+) -> FaultArrays:
     """Kernel arrays for ``faults`` (an empty list gives a healthy bearing).
 
     Raises ``ValueError`` naming the field for a fault the model cannot represent (the
@@ -447,8 +513,14 @@ def fault_arrays(faults: list, geometry: BearingGeometry, seed: int, *,
         elif isinstance(f, StiffnessWindow):
             if f.stiffness_factor == 1.0:
                 continue
-            wins.append((_SURFACE_INDEX[f.surface], math.radians(f.position_deg),
-                         0.5 * math.radians(f.window_deg), f.stiffness_factor))
+            wins.append(
+                (
+                    _SURFACE_INDEX[f.surface],
+                    math.radians(f.position_deg),
+                    0.5 * math.radians(f.window_deg),
+                    f.stiffness_factor,
+                )
+            )
         elif isinstance(f, LocalDefect):
             if f.width_mm == 0.0 or f.depth_um == 0.0:
                 continue
@@ -456,8 +528,13 @@ def fault_arrays(faults: list, geometry: BearingGeometry, seed: int, *,
             re = f.edge_radius_mm * 1e-3
             centre = math.radians(f.position_deg)
             elements, half = surfaces.edge_elements(
-                radius, centre, f.width_mm * 1e-3, re,
-                material_outside=(f.surface == "outer_race"), per_edge=f.n_edge_elements)
+                radius,
+                centre,
+                f.width_mm * 1e-3,
+                re,
+                material_outside=(f.surface == "outer_race"),
+                per_edge=f.n_edge_elements,
+            )
             depth = THROUGH_DEPTH_M if f.depth_um is None else f.depth_um * 1e-6
             if f.surface == "ball":
                 surface = 2 + f.ball_index
@@ -471,8 +548,9 @@ def fault_arrays(faults: list, geometry: BearingGeometry, seed: int, *,
             gap_row = len(gaps)
             gaps.append((surface, centre, half, depth))
             for e in elements:
-                edges.append((body, e.angle_rad, e.center_radius_m, e.radius_m,
-                              k_out, gap_row, k_in))
+                edges.append(
+                    (body, e.angle_rad, e.center_radius_m, e.radius_m, k_out, gap_row, k_in)
+                )
 
     if not profile_on.any():
         value = np.zeros((n_surfaces, 1))
@@ -558,9 +636,16 @@ def scenario_label(faults: list, unbalance_n: float) -> dict:
         locations.append("rig_shaft")
         details.append("unbalance")
     if not types:
-        return {"fault_type": "normal", "fault_location": "none", "fault_detail": "none",
-                "fault_size_mm": 0.0, "fault_depth_um": 0.0, "fault_amplitude_um": 0.0,
-                "fault_orders": "none", "faults_json": "[]"}
+        return {
+            "fault_type": "normal",
+            "fault_location": "none",
+            "fault_detail": "none",
+            "fault_size_mm": 0.0,
+            "fault_depth_um": 0.0,
+            "fault_amplitude_um": 0.0,
+            "fault_orders": "none",
+            "faults_json": "[]",
+        }
     return {
         "fault_type": "+".join(types),
         "fault_location": "+".join(locations),

@@ -96,37 +96,47 @@ def geometry_errors(g: BearingGeometry) -> list[tuple[str, str]]:
         return errors
     if g.n_balls < 3:
         errors.append(("n_balls", f"a bearing needs at least 3 balls, got {g.n_balls}"))
-    for key, f in (("inner_groove_ratio", g.inner_groove_ratio),
-                   ("outer_groove_ratio", g.outer_groove_ratio)):
+    for key, f in (
+        ("inner_groove_ratio", g.inner_groove_ratio),
+        ("outer_groove_ratio", g.outer_groove_ratio),
+    ):
         if not (math.isfinite(f) and 0.5 < f < 0.6):
             errors.append((key, f"groove radius / ball diameter must lie in (0.5, 0.6), got {f:g}"))
     if not math.isfinite(g.clearance_m) or g.clearance_m < 0:
-        errors.append((
-            "clearance_um",
-            f"the diametral clearance must be >= 0 um, got {g.clearance_m * 1e6:g} um: the balls"
-            " would not fit between the races (interference is not modelled)",
-        ))
+        errors.append(
+            (
+                "clearance_um",
+                f"the diametral clearance must be >= 0 um, got {g.clearance_m * 1e6:g} um:"
+                " the balls would not fit between the races (interference is not modelled)",
+            )
+        )
     if g.inner_race_radius_m <= 0.5 * g.bore_m:
-        errors.append((
-            "ball_diameter_mm",
-            f"the inner groove (diameter {2e3 * g.inner_race_radius_m:.3f} mm) lies inside the"
-            f" bore ({g.bore_m * 1e3:g} mm): the balls do not fit between the races",
-        ))
+        errors.append(
+            (
+                "ball_diameter_mm",
+                f"the inner groove (diameter {2e3 * g.inner_race_radius_m:.3f} mm) lies inside the"
+                f" bore ({g.bore_m * 1e3:g} mm): the balls do not fit between the races",
+            )
+        )
     if g.outer_race_radius_m >= 0.5 * g.outer_diameter_m:
-        errors.append((
-            "ball_diameter_mm",
-            f"the outer groove (diameter {2e3 * g.outer_race_radius_m:.3f} mm) lies outside the"
-            f" outer diameter ({g.outer_diameter_m * 1e3:g} mm): the balls do not fit",
-        ))
+        errors.append(
+            (
+                "ball_diameter_mm",
+                f"the outer groove (diameter {2e3 * g.outer_race_radius_m:.3f} mm) lies outside the"
+                f" outer diameter ({g.outer_diameter_m * 1e3:g} mm): the balls do not fit",
+            )
+        )
     if g.n_balls >= 3:
         chord = 2 * g.pitch_radius_m * math.sin(math.pi / g.n_balls)
         if chord <= g.ball_diameter_m:
-            errors.append((
-                "n_balls",
-                f"{g.n_balls} balls of {g.ball_diameter_m * 1e3:g} mm overlap on a"
-                f" {g.pitch_diameter_m * 1e3:g} mm pitch circle (at most"
-                f" {int(math.pi / math.asin(min(1.0, g.ball_diameter_m / g.pitch_diameter_m)))})",
-            ))
+            errors.append(
+                (
+                    "n_balls",
+                    f"{g.n_balls} balls of {g.ball_diameter_m * 1e3:g} mm overlap on a"
+                    f" {g.pitch_diameter_m * 1e3:g} mm pitch circle (at most"
+                    f" {_max_balls(g)})",
+                )
+            )
     for key, value, allowed in (
         ("young_modulus_gpa", g.young_modulus_pa, "> 0"),
         ("density_kg_m3", g.density_kg_m3, "> 0"),
@@ -136,6 +146,11 @@ def geometry_errors(g: BearingGeometry) -> list[tuple[str, str]]:
     if not (math.isfinite(g.poisson_ratio) and 0 <= g.poisson_ratio < 0.5):
         errors.append(("poisson_ratio", f"must lie in [0, 0.5), got {g.poisson_ratio:g}"))
     return errors
+
+
+def _max_balls(g: BearingGeometry) -> int:
+    """Most balls of this diameter that fit on the pitch circle without overlapping."""
+    return int(math.pi / math.asin(min(1.0, g.ball_diameter_m / g.pitch_diameter_m)))
 
 
 # --- catalogue ---------------------------------------------------------------------
@@ -213,8 +228,12 @@ class KinematicFrequencies:
     def orders(self) -> dict[str, float]:
         """The same frequencies in orders of the shaft speed."""
         s = self.shaft_hz
-        return {"ftf": self.ftf / s, "bpfo": self.bpfo / s, "bpfi": self.bpfi / s,
-                "bsf": self.bsf / s}
+        return {
+            "ftf": self.ftf / s,
+            "bpfo": self.bpfo / s,
+            "bpfi": self.bpfi / s,
+            "bsf": self.bsf / s,
+        }
 
 
 def kinematic_frequencies(
@@ -271,8 +290,9 @@ def bearing_masses(g: BearingGeometry) -> BearingMasses:
     ball = BodyInertia(ball_mass, 0.4 * ball_mass * rb**2)
     shoulder = SHOULDER_HEIGHT_FRACTION * g.ball_diameter_m
     inner = _annulus(0.5 * g.bore_m, g.pitch_radius_m - shoulder, g.width_m, g.density_kg_m3)
-    outer = _annulus(g.pitch_radius_m + shoulder, 0.5 * g.outer_diameter_m, g.width_m,
-                     g.density_kg_m3)
+    outer = _annulus(
+        g.pitch_radius_m + shoulder, 0.5 * g.outer_diameter_m, g.width_m, g.density_kg_m3
+    )
     if g.catalog_mass_kg:
         cage_mass = CAGE_MASS_SHARE * g.catalog_mass_kg
         rings = g.catalog_mass_kg - g.n_balls * ball_mass - cage_mass

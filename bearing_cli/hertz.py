@@ -90,8 +90,7 @@ def hertz_constant_exact(curv: ContactCurvature, young_pa: float, poisson: float
     return c ** (-1.5)
 
 
-def hertz_constant_brewe_hamrock(curv: ContactCurvature, young_pa: float,
-                                 poisson: float) -> float:
+def hertz_constant_brewe_hamrock(curv: ContactCurvature, young_pa: float, poisson: float) -> float:
     """``K`` (N/m^1.5) from the Brewe-Hamrock 1977 approximations (NASA TM-81691 ch. 3)."""
     rx = 1.0 / (curv.rho_11 + curv.rho_21)
     ry = 1.0 / (curv.rho_12 + curv.rho_22)
@@ -122,8 +121,9 @@ def series_constant(k_inner: float, k_outer: float) -> float:
     return (k_inner ** (-2.0 / 3.0) + k_outer ** (-2.0 / 3.0)) ** -1.5
 
 
-def sphere_on_flat_constant(radius_m: float, young_pa: float, poisson: float,
-                            flat_young_pa: float, flat_poisson: float) -> float:
+def sphere_on_flat_constant(
+    radius_m: float, young_pa: float, poisson: float, flat_young_pa: float, flat_poisson: float
+) -> float:
     """``K = (4/3) E* sqrt(R)`` of a sphere on a flat (used for the cage pockets)."""
     e_star = 1.0 / ((1 - poisson**2) / young_pa + (1 - flat_poisson**2) / flat_young_pa)
     return 4.0 / 3.0 * e_star * math.sqrt(radius_m)

@@ -31,18 +31,18 @@ A41, A42, A43 = 44 / 45, -56 / 15, 32 / 9
 A51, A52, A53, A54 = 19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729
 A61, A62, A63, A64, A65 = 9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656
 B1, B3, B4, B5, B6 = 35 / 384, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84
-E1, E3, E4, E5, E6, E7 = (-71 / 57600, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525,
-                          1 / 40)
+E1, E3, E4, E5, E6, E7 = (-71 / 57600, 71 / 16695, -71 / 1920, 17253 / 339200, -22 / 525, 1 / 40)
 # Dense-output polynomial (rows: stages 1, 3, 4, 5, 6, 7; columns: theta^1..theta^4).
-P = np.array([
-    [1.0, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
-    [0.0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799],
-    [0.0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
-    [0.0, 127303824393 / 49829197408, -318862633887 / 49829197408,
-     701980252875 / 199316789632],
-    [0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
-    [0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
-])
+P = np.array(
+    [
+        [1.0, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
+        [0.0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799],
+        [0.0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
+        [0.0, 127303824393 / 49829197408, -318862633887 / 49829197408, 701980252875 / 199316789632],
+        [0.0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
+        [0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
+    ]
+)
 
 SAFETY = 0.9
 BETA = 0.04
@@ -74,8 +74,25 @@ def _error_norm(y, y_new, err, atol, rtol):
 
 
 @njit(cache=True)
-def _record(t, y, h, k1, k3, k4, k5, k6, k7, theta, params, obs_kind, obs_index, out_row,
-            y_tmp, dydt_tmp, contact_tmp):
+def _record(
+    t,
+    y,
+    h,
+    k1,
+    k3,
+    k4,
+    k5,
+    k6,
+    k7,
+    theta,
+    params,
+    obs_kind,
+    obs_index,
+    out_row,
+    y_tmp,
+    dydt_tmp,
+    contact_tmp,
+):
     """Store the observables at ``t + theta h`` (dense output) into ``out_row``; returns
     whether the right-hand side was evaluated."""
     q1 = theta
@@ -94,16 +111,18 @@ def _record(t, y, h, k1, k3, k4, k5, k6, k7, theta, params, obs_kind, obs_index,
             need_rhs = True
     if need_rhs:
         for i in range(y.shape[0]):
-            y_tmp[i] = y[i] + h * (w1 * k1[i] + w3 * k3[i] + w4 * k4[i] + w5 * k5[i]
-                                   + w6 * k6[i] + w7 * k7[i])
+            y_tmp[i] = y[i] + h * (
+                w1 * k1[i] + w3 * k3[i] + w4 * k4[i] + w5 * k5[i] + w6 * k6[i] + w7 * k7[i]
+            )
         rhs(t + theta * h, y_tmp, params, dydt_tmp, contact_tmp)
     flat = contact_tmp.ravel()
     for m in range(obs_kind.shape[0]):
         kind = obs_kind[m]
         i = obs_index[m]
         if kind == 0:
-            out_row[m] = y[i] + h * (w1 * k1[i] + w3 * k3[i] + w4 * k4[i] + w5 * k5[i]
-                                     + w6 * k6[i] + w7 * k7[i])
+            out_row[m] = y[i] + h * (
+                w1 * k1[i] + w3 * k3[i] + w4 * k4[i] + w5 * k5[i] + w6 * k6[i] + w7 * k7[i]
+            )
         elif kind == 1:
             out_row[m] = dydt_tmp[i]
         elif kind == 2:
@@ -114,8 +133,26 @@ def _record(t, y, h, k1, k3, k4, k5, k6, k7, theta, params, obs_kind, obs_index,
 
 
 @njit(cache=True)
-def integrate(y0, t0, t_end, record_t0, record_dt, n_record, params, obs_kind, obs_index,
-              atol, rtol, h0, h_max, h_min, max_steps, out, stats, y_final):
+def integrate(
+    y0,
+    t0,
+    t_end,
+    record_t0,
+    record_dt,
+    n_record,
+    params,
+    obs_kind,
+    obs_index,
+    atol,
+    rtol,
+    h0,
+    h_max,
+    h_min,
+    max_steps,
+    out,
+    stats,
+    y_final,
+):
     """Integrate from ``t0`` to ``t_end``; record ``n_record`` rows of observables at
     ``record_t0 + k record_dt`` into ``out``. Returns a status code (``OK`` ...).
 
@@ -173,17 +210,18 @@ def integrate(y0, t0, t_end, record_t0, record_dt, n_record, params, obs_kind, o
             y_stage[i] = y[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i])
         rhs(t + C5 * h, y_stage, params, k5, contact)
         for i in range(n):
-            y_stage[i] = y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i]
-                                     + A65 * k5[i])
+            y_stage[i] = y[i] + h * (
+                A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]
+            )
         rhs(t + h, y_stage, params, k6, contact)
         for i in range(n):
-            y_new[i] = y[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i]
-                                   + B6 * k6[i])
+            y_new[i] = y[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i])
         rhs(t + h, y_new, params, k7, contact)
         n_rhs += 6
         for i in range(n):
-            err[i] = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i]
-                          + E7 * k7[i])
+            err[i] = h * (
+                E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]
+            )
         en = _error_norm(y, y_new, err, atol, rtol)
 
         if not np.isfinite(en):
@@ -205,8 +243,25 @@ def integrate(y0, t0, t_end, record_t0, record_dt, n_record, params, obs_kind, o
                     break
                 if t_rec >= t:
                     theta = (t_rec - t) / h
-                    if _record(t, y, h, k1, k3, k4, k5, k6, k7, theta, params, obs_kind,
-                               obs_index, out[next_rec], y_tmp, dydt_tmp, contact_tmp):
+                    if _record(
+                        t,
+                        y,
+                        h,
+                        k1,
+                        k3,
+                        k4,
+                        k5,
+                        k6,
+                        k7,
+                        theta,
+                        params,
+                        obs_kind,
+                        obs_index,
+                        out[next_rec],
+                        y_tmp,
+                        dydt_tmp,
+                        contact_tmp,
+                    ):
                         n_rhs += 1
                 next_rec += 1
             t += h

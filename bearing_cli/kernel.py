@@ -68,6 +68,7 @@ from .layout import (  # noqa: F401  (re-exported: the kernel's indices live the
 
 TWO_PI = 2.0 * np.pi
 
+
 class KernelParams(NamedTuple):
     """Everything the right-hand side needs, by name (SI units)."""
 
@@ -442,8 +443,7 @@ def rhs(t, y, p, dydt, contact_out):
                 for race in range(2):
                     if gap >= 0:
                         theta = ang_o - bphi if race == 0 else ang_i + np.pi - bphi
-                        if not _in_window(theta, p.gap_center_rad[gap],
-                                          p.gap_half_width_rad[gap]):
+                        if not _in_window(theta, p.gap_center_rad[gap], p.gap_half_width_rad[gap]):
                             continue
                     rx0, ry0 = (ox, oy) if race == 0 else (ix, iy)
                     vx0, vy0 = (ovx, ovy) if race == 0 else (ivx, ivy)

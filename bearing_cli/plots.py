@@ -46,8 +46,13 @@ def _spectrum_panel(ax, x, fs, unit, band_hz=None):
     freqs, amp = amplitude_spectrum(x - x.mean(), fs)
     ax.semilogy(freqs / 1e3, np.maximum(amp, 1e-300), lw=0.6, color="tab:blue")
     if band_hz is not None:
-        ax.axvspan(band_hz[0] / 1e3, band_hz[1] / 1e3, color="tab:orange", alpha=0.2,
-                   label=f"demodulation band {band_hz[0] / 1e3:.1f}-{band_hz[1] / 1e3:.1f} kHz")
+        ax.axvspan(
+            band_hz[0] / 1e3,
+            band_hz[1] / 1e3,
+            color="tab:orange",
+            alpha=0.2,
+            label=f"demodulation band {band_hz[0] / 1e3:.1f}-{band_hz[1] / 1e3:.1f} kHz",
+        )
         ax.legend(loc="upper right", fontsize=8)
     positive = amp[1:][amp[1:] > 0]
     if positive.size:
@@ -69,13 +74,20 @@ def _envelope_panel(ax, x, fs, unit, band_hz, fault_hz, harmonics, f_max=None):
         label, colour = FAULT_STYLE.get(name, (name, "grey"))
         for h in range(1, harmonics + 1):
             if h * f <= f_max:
-                ax.axvline(h * f, color=colour, ls="--", lw=0.9, alpha=0.8,
-                           label=f"{label} {f:.1f} Hz" if h == 1 else None)
+                ax.axvline(
+                    h * f,
+                    color=colour,
+                    ls="--",
+                    lw=0.9,
+                    alpha=0.8,
+                    label=f"{label} {f:.1f} Hz" if h == 1 else None,
+                )
     ax.set_xlim(0, f_max)
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel(f"envelope amplitude ({unit})")
-    ax.set_title(f"envelope spectrum, band {band_hz[0] / 1e3:.1f}-{band_hz[1] / 1e3:.1f} kHz",
-                 fontsize=10)
+    ax.set_title(
+        f"envelope spectrum, band {band_hz[0] / 1e3:.1f}-{band_hz[1] / 1e3:.1f} kHz", fontsize=10
+    )
     ax.legend(loc="upper right", fontsize=8)
     ax.grid(alpha=0.3)
 
@@ -83,16 +95,25 @@ def _envelope_panel(ax, x, fs, unit, band_hz, fault_hz, harmonics, f_max=None):
 def _kurtogram_panel(fig, ax, kg: Kurtogram):
     image = kg.as_map()
     n_levels = image.shape[0]
-    mesh = ax.imshow(image, aspect="auto", origin="upper", cmap="magma_r", interpolation="none",
-                     extent=(0, kg.fs / 2e3, n_levels - 0.5, -0.5))
+    mesh = ax.imshow(
+        image,
+        aspect="auto",
+        origin="upper",
+        cmap="magma_r",
+        interpolation="none",
+        extent=(0, kg.fs / 2e3, n_levels - 0.5, -0.5),
+    )
     ax.set_yticks(range(n_levels))
     ax.set_yticklabels([f"{lv:.1f}" for lv in kg.levels])
     ax.set_xlabel("frequency (kHz)")
     ax.set_ylabel("level k (bandwidth fs/2^(k+1))")
     row = kg.levels.index(kg.level)
     ax.plot(kg.fc_hz / 1e3, row, marker="o", ms=8, mfc="none", mec="tab:cyan", mew=2)
-    ax.set_title(f"fast kurtogram: max SK {kg.kurtosis_max:.2f} at {kg.fc_hz / 1e3:.2f} kHz,"
-                 f" bandwidth {kg.bandwidth_hz / 1e3:.2f} kHz", fontsize=10)
+    ax.set_title(
+        f"fast kurtogram: max SK {kg.kurtosis_max:.2f} at {kg.fc_hz / 1e3:.2f} kHz,"
+        f" bandwidth {kg.bandwidth_hz / 1e3:.2f} kHz",
+        fontsize=10,
+    )
     fig.colorbar(mesh, ax=ax, label="spectral kurtosis (-)")
 
 
@@ -127,29 +148,34 @@ def plot_signal(
     if kind == "all":
         fig = Figure(figsize=(13, 11), layout="constrained")
         grid = fig.add_gridspec(3, 2)
-        axes = {"time": fig.add_subplot(grid[0, :]), "zoom": fig.add_subplot(grid[1, 0]),
-                "spectrum": fig.add_subplot(grid[1, 1]),
-                "envelope": fig.add_subplot(grid[2, 0]),
-                "kurtogram": fig.add_subplot(grid[2, 1])}
+        axes = {
+            "time": fig.add_subplot(grid[0, :]),
+            "zoom": fig.add_subplot(grid[1, 0]),
+            "spectrum": fig.add_subplot(grid[1, 1]),
+            "envelope": fig.add_subplot(grid[2, 0]),
+            "kurtogram": fig.add_subplot(grid[2, 1]),
+        }
     else:
         fig = Figure(figsize=(9, 4.8), layout="constrained")
         axes = {kind: fig.add_subplot()}
     FigureCanvasAgg(fig)
     if "time" in axes:
         _time_panel(axes["time"], x, fs, unit)
-        axes["time"].set_title(f"time signal, {x.shape[0] / fs:g} s at {fs / 1e3:g} kHz",
-                               fontsize=10)
+        axes["time"].set_title(
+            f"time signal, {x.shape[0] / fs:g} s at {fs / 1e3:g} kHz", fontsize=10
+        )
     if "zoom" in axes:
         _time_panel(axes["zoom"], x, fs, unit, t_max=zoom_s)
-        axes["zoom"].set_title(f"zoom: {revolutions:g} revolutions at {shaft_hz:g} Hz",
-                               fontsize=10)
+        axes["zoom"].set_title(f"zoom: {revolutions:g} revolutions at {shaft_hz:g} Hz", fontsize=10)
     if "spectrum" in axes:
         _spectrum_panel(axes["spectrum"], x, fs, unit, band)
-        axes["spectrum"].set_title("amplitude spectrum (Hann; a sine of amplitude A shows A)",
-                                   fontsize=10)
+        axes["spectrum"].set_title(
+            "amplitude spectrum (Hann; a sine of amplitude A shows A)", fontsize=10
+        )
     if "envelope" in axes:
-        _envelope_panel(axes["envelope"], x, fs, unit, band, dict(fault_hz), harmonics,
-                        envelope_max_hz)
+        _envelope_panel(
+            axes["envelope"], x, fs, unit, band, dict(fault_hz), harmonics, envelope_max_hz
+        )
     if "kurtogram" in axes:
         _kurtogram_panel(fig, axes["kurtogram"], kg)
     if title:
@@ -176,8 +202,9 @@ def resolve_run(run_ids: Sequence[str], wanted: str) -> str:
     if len(matches) > 1:
         raise FeatureError(f"run id {wanted!r} is ambiguous: {', '.join(matches[:5])} ...")
     shown = ", ".join(ids[:5]) + (" ..." if len(ids) > 5 else "")
-    raise FeatureError(f"no run {wanted!r} with samples in the dataset"
-                       f" ({len(ids)} run(s): {shown or 'none'})")
+    raise FeatureError(
+        f"no run {wanted!r} with samples in the dataset ({len(ids)} run(s): {shown or 'none'})"
+    )
 
 
 def plot_run(
@@ -210,8 +237,9 @@ def plot_run(
         if channel is None:
             channel = names[0]
         elif channel not in names:
-            raise FeatureError(f"run {rid} has no channel {channel!r}; channels: "
-                               + ", ".join(names))
+            raise FeatureError(
+                f"run {rid} has no channel {channel!r}; channels: " + ", ".join(names)
+            )
         x = signals[rid, channel]
         meta = signals.meta(rid)
         with h5py.File(path, "r") as f:
@@ -222,12 +250,25 @@ def plot_run(
         dataset.close()
     row = dataset.runs.set_index("recording_id").loc[rid]
     shaft_hz = run_shaft_hz(row, meta.get("parameters"))
-    fault_hz = fault_frequencies_hz(shaft_hz, {k: float(row[k])
-                                               for k in ("ftf", "bpfo", "bpfi", "bsf")})
+    fault_hz = fault_frequencies_hz(
+        shaft_hz, {k: float(row[k]) for k in ("ftf", "bpfo", "bpfi", "bsf")}
+    )
     if x.shape[0] < 64:
         raise FeatureError(f"run {rid} channel {channel}: {x.shape[0]} samples, too short")
-    title = (f"run {rid}: {row['fault_type']} ({row['fault_detail']}), {row['bearing_model']}"
-             f" at {shaft_hz:g} Hz, {channel}")
-    fig = plot_signal(x, fs, shaft_hz, fault_hz, kind=kind, unit=unit or "-", title=title,
-                      band_hz=band_hz, nlevel=nlevel, revolutions=revolutions)
+    title = (
+        f"run {rid}: {row['fault_type']} ({row['fault_detail']}), {row['bearing_model']}"
+        f" at {shaft_hz:g} Hz, {channel}"
+    )
+    fig = plot_signal(
+        x,
+        fs,
+        shaft_hz,
+        fault_hz,
+        kind=kind,
+        unit=unit or "-",
+        title=title,
+        band_hz=band_hz,
+        nlevel=nlevel,
+        revolutions=revolutions,
+    )
     return save_figure(fig, output, dpi=dpi)

@@ -88,10 +88,12 @@ def _ball_radius(psi, inner_xy, outer_xy, p: StaticProblem) -> float:
 
 
 def _balls(inner_xy, outer_xy, p: StaticProblem) -> np.ndarray:
-    return np.array([
-        _ball_radius(psi, inner_xy, outer_xy, p) * np.array([np.cos(psi), np.sin(psi)])
-        for psi in p.ball_angles_rad
-    ])
+    return np.array(
+        [
+            _ball_radius(psi, inner_xy, outer_xy, p) * np.array([np.cos(psi), np.sin(psi)])
+            for psi in p.ball_angles_rad
+        ]
+    )
 
 
 def _ring_residual(u_um, p: StaticProblem):
@@ -142,8 +144,13 @@ def solve_static(p: StaticProblem) -> StaticSolution:
     (fast and tight: residuals ~1e-9 N)."""
     scale = 1.0 + float(np.abs(p.inner_force_n).sum() + np.abs(p.outer_force_n).sum())
     rough = least_squares(
-        lambda u: _ring_residual(u, p) / scale, _initial_guess_um(p), method="lm",
-        xtol=1e-6, ftol=1e-6, gtol=1e-10, max_nfev=200,
+        lambda u: _ring_residual(u, p) / scale,
+        _initial_guess_um(p),
+        method="lm",
+        xtol=1e-6,
+        ftol=1e-6,
+        gtol=1e-10,
+        max_nfev=200,
     )
     inner_xy = rough.x[:2] * 1e-6
     outer_xy = rough.x[2:] * 1e-6
@@ -154,8 +161,14 @@ def solve_static(p: StaticProblem) -> StaticSolution:
     radii = np.einsum("ij,ij->i", _balls(inner_xy, outer_xy, p), e)
     u0 = np.concatenate([rough.x, (radii - r_mid) * 1e6])
     sol = least_squares(
-        lambda u: _joint_residual(u, p, e, push, r_mid) / scale, u0, method="lm",
-        xtol=1e-15, ftol=1e-15, gtol=1e-15, x_scale="jac", max_nfev=500,
+        lambda u: _joint_residual(u, p, e, push, r_mid) / scale,
+        u0,
+        method="lm",
+        xtol=1e-15,
+        ftol=1e-15,
+        gtol=1e-15,
+        x_scale="jac",
+        max_nfev=500,
     )
     inner_xy = sol.x[:2] * 1e-6
     outer_xy = sol.x[2:4] * 1e-6
@@ -165,9 +178,13 @@ def solve_static(p: StaticProblem) -> StaticSolution:
     return StaticSolution(inner_xy, outer_xy, balls, qi, qo, residual)
 
 
-def radial_load_distribution(geometry, radial_load_n: float, cage_speed_hz: float = 0.0,
-                             ball_on_load_line: bool = True,
-                             hertz_method: str = "exact") -> StaticSolution:
+def radial_load_distribution(
+    geometry,
+    radial_load_n: float,
+    cage_speed_hz: float = 0.0,
+    ball_on_load_line: bool = True,
+    hertz_method: str = "exact",
+) -> StaticSolution:
     """Ball loads of ``geometry`` under a radial load on the inner ring (along -y), with
     the outer ring held fixed, and the centrifugal force of the cage speed.
 

@@ -77,11 +77,15 @@ def simulate_run(run_id: str, resolved: dict) -> Outcome:
     except (SimulationError, ScenarioError) as exc:
         # deterministic: a diverging run, or one the model refuses (loads beyond the
         # elastic range, no static equilibrium), fails the same way every time
-        return Outcome(run_id, FAILED, str(exc), time.perf_counter() - started,
-                       label=label)
+        return Outcome(run_id, FAILED, str(exc), time.perf_counter() - started, label=label)
     except Exception as exc:  # noqa: BLE001 - recorded, the sweep goes on
-        return Outcome(run_id, ERROR, f"{type(exc).__name__}: {exc}",
-                       time.perf_counter() - started, label=label)
+        return Outcome(
+            run_id,
+            ERROR,
+            f"{type(exc).__name__}: {exc}",
+            time.perf_counter() - started,
+            label=label,
+        )
 
 
 @dataclass
@@ -116,15 +120,17 @@ def _execute(runs: list[Run], n_jobs: int, scheduler: str | None) -> Iterator[Ou
         return
     # every worker watches the parent from its start (see ``_watch_parent``)
     with parallel_config(backend="loky", initializer=_watch_parent, initargs=(os.getpid(),)):
-        yield from Parallel(n_jobs=n_jobs, return_as="generator_unordered",
-                            pre_dispatch="2*n_jobs")(tasks)
+        yield from Parallel(
+            n_jobs=n_jobs, return_as="generator_unordered", pre_dispatch="2*n_jobs"
+        )(tasks)
 
 
 class Progress:
     """A rich progress bar on a terminal, plain log lines otherwise."""
 
-    def __init__(self, total: int, simulated_s: float, tty: bool | None,
-                 echo: Callable[[str], None]):
+    def __init__(
+        self, total: int, simulated_s: float, tty: bool | None, echo: Callable[[str], None]
+    ):
         self.total = total
         self.done = 0
         self.simulated_total = simulated_s
@@ -144,10 +150,17 @@ class Progress:
                 TimeRemainingColumn,
             )
 
-            self._bar = Progress(TextColumn("simulating"), BarColumn(), MofNCompleteColumn(),
-                                 TimeElapsedColumn(), TextColumn("ETA"),
-                                 TimeRemainingColumn(), TextColumn("{task.fields[last]}"),
-                                 console=Console(stderr=True), transient=False)
+            self._bar = Progress(
+                TextColumn("simulating"),
+                BarColumn(),
+                MofNCompleteColumn(),
+                TimeElapsedColumn(),
+                TextColumn("ETA"),
+                TimeRemainingColumn(),
+                TextColumn("{task.fields[last]}"),
+                console=Console(stderr=True),
+                transient=False,
+            )
             self._bar.start()
             self._task = self._bar.add_task("runs", total=total, last="")
 
@@ -164,8 +177,7 @@ class Progress:
         if self._bar is not None:
             self._bar.update(self._task, advance=1, last=text)
             if outcome.status != DONE:
-                self._bar.console.print(f"run {outcome.run_id} {outcome.status}:"
-                                        f" {outcome.error}")
+                self._bar.console.print(f"run {outcome.run_id} {outcome.status}: {outcome.error}")
             return
         eta = self.eta_s()
         eta_text = "" if eta is None else f", ETA {_duration(eta)}"
@@ -192,10 +204,17 @@ def _log(msg: str) -> None:
     print(msg, flush=True)
 
 
-def run_sweep(plan: SweepPlan, output: Path, n_jobs: int = -1, command: str = "",
-              recompute: bool = False, retry_failed: bool = False,
-              scheduler: str | None = None, tty: bool | None = None,
-              echo: Callable[[str], None] = _log) -> SweepSummary:
+def run_sweep(
+    plan: SweepPlan,
+    output: Path,
+    n_jobs: int = -1,
+    command: str = "",
+    recompute: bool = False,
+    retry_failed: bool = False,
+    scheduler: str | None = None,
+    tty: bool | None = None,
+    echo: Callable[[str], None] = _log,
+) -> SweepSummary:
     """Bring ``output`` up to date with ``plan`` (see the module docstring).
 
     Raises ``store.LockedError`` if another invocation holds the output.
@@ -237,19 +256,35 @@ def run_sweep(plan: SweepPlan, output: Path, n_jobs: int = -1, command: str = ""
                 todo.append(run)
         wanted = set(plan.run_ids)
         removed = len(set(state["run_ids"]) - wanted) if state else 0
-        failed_before = [(rid, s.record.status, s.record.error) for rid, s in sources.items()
-                         if s.record.status != DONE]
+        failed_before = [
+            (rid, s.record.status, s.record.error)
+            for rid, s in sources.items()
+            if s.record.status != DONE
+        ]
         up_to_date = (
-            not todo and state is not None and not parts and not recompute
+            not todo
+            and state is not None
+            and not parts
+            and not recompute
             and state["config_sha256"] == plan.config_sha256
             and state["run_ids"] == sorted(wanted)
         )
         if up_to_date:
-            return SweepSummary(output, len(plan.runs), len(sources), 0, failed_before, 0,
-                                True, time.perf_counter() - started)
-        echo(f"{plan.source}: {len(plan.runs)} run(s): {len(sources)} stored,"
-             f" {len(todo)} to simulate on {min(n_jobs, max(1, len(todo)))} worker(s)"
-             + (f", {removed} no longer in the config (removed)" if removed else ""))
+            return SweepSummary(
+                output,
+                len(plan.runs),
+                len(sources),
+                0,
+                failed_before,
+                0,
+                True,
+                time.perf_counter() - started,
+            )
+        echo(
+            f"{plan.source}: {len(plan.runs)} run(s): {len(sources)} stored,"
+            f" {len(todo)} to simulate on {min(n_jobs, max(1, len(todo)))} worker(s)"
+            + (f", {removed} no longer in the config (removed)" if removed else "")
+        )
         failed = list(failed_before)
         by_id = {r.run_id: r for r in todo}
         progress = Progress(len(todo), sum(r.simulated_s for r in todo), tty, echo)
@@ -270,8 +305,16 @@ def run_sweep(plan: SweepPlan, output: Path, n_jobs: int = -1, command: str = ""
         _trim_heap()
         store.assemble(output, plan, sources, command)
         store.remove_parts(output)
-    return SweepSummary(output, len(plan.runs), len(plan.runs) - len(todo), len(todo), failed,
-                        removed, False, time.perf_counter() - started)
+    return SweepSummary(
+        output,
+        len(plan.runs),
+        len(plan.runs) - len(todo),
+        len(todo),
+        failed,
+        removed,
+        False,
+        time.perf_counter() - started,
+    )
 
 
 def _trim_heap() -> None:
@@ -306,5 +349,6 @@ def _record(run: Run, outcome: Outcome) -> tuple[store.RunRecord, dict]:
     if outcome.status == DONE:
         result = outcome.result
         return store.record_from_result(run, result, outcome.wall_time_s), result.signals
-    return store.record_from_failure(run, outcome.status, outcome.error, outcome.wall_time_s,
-                                     outcome.label), {}
+    return store.record_from_failure(
+        run, outcome.status, outcome.error, outcome.wall_time_s, outcome.label
+    ), {}

@@ -72,19 +72,34 @@ class BearingSpec(_Model):
         if self.catalog is not None:
             base = lookup_bearing(self.catalog).to_dict()
         else:
-            required = ["n_balls", "ball_diameter_mm", "pitch_diameter_mm", "bore_mm",
-                        "outer_diameter_mm", "width_mm"]
+            required = [
+                "n_balls",
+                "ball_diameter_mm",
+                "pitch_diameter_mm",
+                "bore_mm",
+                "outer_diameter_mm",
+                "width_mm",
+            ]
             missing = [k for k in required if k not in overrides]
             if missing:
                 raise ValueError(
                     f"a custom bearing needs {', '.join(missing)} (or give `catalog:` one of"
                     f" {', '.join(catalog_names())})"
                 )
-            base = {"name": "custom", "inner_groove_ratio": 0.52, "outer_groove_ratio": 0.53,
-                    "clearance_m": 10e-6, "source": "custom geometry from the scenario"}
-        mm = {"ball_diameter_mm": "ball_diameter_m", "pitch_diameter_mm": "pitch_diameter_m",
-              "bore_mm": "bore_m", "outer_diameter_mm": "outer_diameter_m",
-              "width_mm": "width_m"}
+            base = {
+                "name": "custom",
+                "inner_groove_ratio": 0.52,
+                "outer_groove_ratio": 0.53,
+                "clearance_m": 10e-6,
+                "source": "custom geometry from the scenario",
+            }
+        mm = {
+            "ball_diameter_mm": "ball_diameter_m",
+            "pitch_diameter_mm": "pitch_diameter_m",
+            "bore_mm": "bore_m",
+            "outer_diameter_mm": "outer_diameter_m",
+            "width_mm": "width_m",
+        }
         for key, value in overrides.items():
             if key in mm:
                 base[mm[key]] = value * 1e-3
@@ -152,9 +167,16 @@ class BodySpec(_Model):
 def _housing() -> BodySpec:
     # 20 g outer ring on 5.7e7 N/m: the ring-on-support resonance at 8.5 kHz, inside the
     # 7-10 kHz band the paper measured (ORACLES O8); damping ratio about 5 %.
-    return BodySpec(support=SupportSpec(
-        stiffness_x_n_per_m=5.7e7, stiffness_y_n_per_m=5.7e7, stiffness_rot_n_m_per_rad=100.0,
-        damping_x_n_s_per_m=100.0, damping_y_n_s_per_m=100.0, damping_rot_n_m_s_per_rad=5e-3))
+    return BodySpec(
+        support=SupportSpec(
+            stiffness_x_n_per_m=5.7e7,
+            stiffness_y_n_per_m=5.7e7,
+            stiffness_rot_n_m_per_rad=100.0,
+            damping_x_n_s_per_m=100.0,
+            damping_y_n_s_per_m=100.0,
+            damping_rot_n_m_s_per_rad=5e-3,
+        )
+    )
 
 
 def _cage() -> BodySpec:
@@ -177,8 +199,9 @@ class ContactSpec(_Model):
         0.1, description="radial play of a ball in its cage pocket, mm"
     )
     cage_pocket_damping_s_per_m: NonNegFloat = Field(
-        5.0, description="Hunt-Crossley chi of the oil-lubricated pocket contacts, s/m"
-        " (restitution about 0.7 at 0.1 m/s)"
+        5.0,
+        description="Hunt-Crossley chi of the oil-lubricated pocket contacts, s/m"
+        " (restitution about 0.7 at 0.1 m/s)",
     )
     cage_young_modulus_gpa: PositiveFloat = Field(207.5, description="cage material, GPa")
 
@@ -224,9 +247,7 @@ class SensorSpec(_Model):
 
 
 class SimulationSpec(_Model):
-    duration_s: Annotated[float, Field(gt=0, le=100)] = Field(
-        description="length of the record, s"
-    )
+    duration_s: Annotated[float, Field(gt=0, le=100)] = Field(description="length of the record, s")
     warmup_s: Annotated[float, Field(ge=0, le=10)] = Field(
         0.01, description="simulated before the record starts and dropped, s"
     )
@@ -265,8 +286,9 @@ class Scenario(_Model):
         from .faults import check_faults
 
         geometry = self.bearing.resolve()
-        check_faults(self.faults, geometry, self.operating.shaft_speed_hz,
-                     self.sensor.sample_rate_hz)
+        check_faults(
+            self.faults, geometry, self.operating.shaft_speed_hz, self.sensor.sample_rate_hz
+        )
         return self
 
     def geometry(self) -> BearingGeometry:
@@ -289,8 +311,10 @@ def format_validation_error(exc: ValidationError, source: str) -> str:
         if err["type"] == "extra_forbidden":
             msg = "unknown key (not part of the scenario format; see `bearing schema`)"
         value = err.get("input")
-        shown = "" if isinstance(value, (dict, list)) or err["type"] == "missing" else (
-            f" (got {value!r})"
+        shown = (
+            ""
+            if isinstance(value, (dict, list)) or err["type"] == "missing"
+            else (f" (got {value!r})")
         )
         lines.append(f"{source}: {loc}: {msg}{shown}")
     return "\n".join(lines)
@@ -326,4 +350,3 @@ def load_scenario(path: str | Path) -> Scenario:
             " (`bearing simulate` runs a single scenario)"
         )
     return scenario_from_dict(data, str(path))
-

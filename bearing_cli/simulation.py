@@ -90,8 +90,12 @@ def _kernel_fault_fields(arrays) -> dict:
     balls = bool(on[2:].any() or (arrays.gap_surface >= 2).any())
 
     def race(surface):
-        return bool(on[surface] or (arrays.gap_surface == surface).any()
-                    or (arrays.window_surface == surface).any() or balls)
+        return bool(
+            on[surface]
+            or (arrays.gap_surface == surface).any()
+            or (arrays.window_surface == surface).any()
+            or balls
+        )
 
     active = on.copy()
     active[np.unique(arrays.gap_surface)] = 1
@@ -124,14 +128,17 @@ def build_model(scenario: Scenario) -> Model:
     for body, (spec, default) in bodies.items():
         m = spec.mass_kg or default.mass_kg
         j = spec.inertia_kg_m2 or default.inertia_kg_m2
-        mass[3 * body: 3 * body + 3] = (m, m, j)
+        mass[3 * body : 3 * body + 3] = (m, m, j)
         base, k, c = _support_arrays(spec, nd, body)
-        stiffness[base: base + 3] = k
-        damping[base: base + 3] = c
+        stiffness[base : base + 3] = k
+        damping[base : base + 3] = c
     for j in range(z):
         b = FIRST_BALL_BODY + j
-        mass[3 * b: 3 * b + 3] = (masses.ball.mass_kg, masses.ball.mass_kg,
-                                  masses.ball.inertia_kg_m2)
+        mass[3 * b : 3 * b + 3] = (
+            masses.ball.mass_kg,
+            masses.ball.mass_kg,
+            masses.ball.inertia_kg_m2,
+        )
     inv_mass = 1.0 / mass
     inv_mass[layout.pos(INNER_RING, 2)] = 0.0  # prescribed rotation
     stiffness[layout.pos(INNER_RING, 2)] = 0.0
@@ -140,8 +147,13 @@ def build_model(scenario: Scenario) -> Model:
     method = st.contact.hertz_method
     k_in = hertz_constant(g, "inner", method)
     k_out = hertz_constant(g, "outer", method)
-    k_pocket = sphere_on_flat_constant(g.ball_radius_m, g.young_modulus_pa, g.poisson_ratio,
-                                       st.contact.cage_young_modulus_gpa * 1e9, 0.3)
+    k_pocket = sphere_on_flat_constant(
+        g.ball_radius_m,
+        g.young_modulus_pa,
+        g.poisson_ratio,
+        st.contact.cage_young_modulus_gpa * 1e9,
+        0.3,
+    )
 
     gravity = np.zeros(2)
     if op.gravity.enabled:
@@ -194,8 +206,9 @@ def build_model(scenario: Scenario) -> Model:
     r_orbit = 0.5 * (ri + ro)
     cage_w = w0 * ri / (2 * r_orbit)  # rolling without slip on both races
     ball_m = masses.ball.mass_kg
-    unbalance = op.unbalance_n * np.array([math.cos(params.unbalance_phase_rad),
-                                           math.sin(params.unbalance_phase_rad)])
+    unbalance = op.unbalance_n * np.array(
+        [math.cos(params.unbalance_phase_rad), math.sin(params.unbalance_phase_rad)]
+    )
     psi0 = la if op.radial_load_n > 0 else 0.0
     problem = StaticProblem(
         ball_angles_rad=psi0 + angles,
@@ -215,8 +228,10 @@ def build_model(scenario: Scenario) -> Model:
         static = solve_static(problem)
     except StaticSolutionError:
         static = None
-    loads = (f"radial {op.radial_load_n:g} N, unbalance {op.unbalance_n:g} N, gravity"
-             f" {'on' if op.gravity.enabled else 'off'}")
+    loads = (
+        f"radial {op.radial_load_n:g} N, unbalance {op.unbalance_n:g} N, gravity"
+        f" {'on' if op.gravity.enabled else 'off'}"
+    )
     if static is None or static.residual_n > 1e-3:
         raise ScenarioError(
             f"operating / structure: the rings find no static equilibrium under the loads"
@@ -224,8 +239,10 @@ def build_model(scenario: Scenario) -> Model:
             " structure.inner_ring.support) to carry a load, and the loads must stay within"
             " the bearing's range"
         )
-    deepest = max(_hertz_deflection(static.inner_contact_n.max(), k_in),
-                  _hertz_deflection(static.outer_contact_n.max(), k_out))
+    deepest = max(
+        _hertz_deflection(static.inner_contact_n.max(), k_in),
+        _hertz_deflection(static.outer_contact_n.max(), k_out),
+    )
     if deepest > MAX_ELASTIC_DEFLECTION * g.ball_diameter_m:
         raise ScenarioError(
             f"operating: the loads ({loads}) press a ball {deepest * 1e6:.1f} um into its"
@@ -234,8 +251,8 @@ def build_model(scenario: Scenario) -> Model:
         )
 
     y0 = np.zeros(layout.n_state)
-    y0[layout.pos(INNER_RING, 0): layout.pos(INNER_RING, 0) + 2] = static.inner_xy_m
-    y0[layout.pos(OUTER_RING, 0): layout.pos(OUTER_RING, 0) + 2] = static.outer_xy_m
+    y0[layout.pos(INNER_RING, 0) : layout.pos(INNER_RING, 0) + 2] = static.inner_xy_m
+    y0[layout.pos(OUTER_RING, 0) : layout.pos(OUTER_RING, 0) + 2] = static.outer_xy_m
     y0[layout.pos(CAGE, 2)] = psi0
     y0[layout.vel(INNER_RING, 2)] = w0
     y0[layout.vel(CAGE, 2)] = cage_w
@@ -250,8 +267,15 @@ def build_model(scenario: Scenario) -> Model:
         y0[layout.vel(b, 2)] = -cage_w * r / rb  # absolute spin, opposite to the orbit
     # the cage rides on the pitch radius of the balls
     return Model(
-        scenario=scenario, geometry=g, masses=masses, layout=layout, params=params, y0=y0,
-        static=static, inner_hertz_n_m15=k_in, outer_hertz_n_m15=k_out,
+        scenario=scenario,
+        geometry=g,
+        masses=masses,
+        layout=layout,
+        params=params,
+        y0=y0,
+        static=static,
+        inner_hertz_n_m15=k_in,
+        outer_hertz_n_m15=k_out,
         shaft_speed_rad_s=w0,
         kinematic_cage_speed_hz=kinematic_frequencies(
             g, 0.5 * (op.shaft_speed_hz + (op.shaft_speed_end_hz or op.shaft_speed_hz))
@@ -298,9 +322,16 @@ class RawRecord:
     status: int
 
 
-def integrate_model(model: Model, t_end: float, record_t0: float, record_dt: float,
-                    n_record: int, obs_kind: np.ndarray, obs_index: np.ndarray,
-                    t0: float = 0.0) -> RawRecord:
+def integrate_model(
+    model: Model,
+    t_end: float,
+    record_t0: float,
+    record_dt: float,
+    n_record: int,
+    obs_kind: np.ndarray,
+    obs_index: np.ndarray,
+    t0: float = 0.0,
+) -> RawRecord:
     """Run the compiled integrator on ``model`` from ``t0`` to ``t_end``."""
     sim = model.scenario.simulation
     atol, rel = tolerances(model.layout, sim.rtol)
@@ -309,9 +340,24 @@ def integrate_model(model: Model, t_end: float, record_t0: float, record_dt: flo
     y_final = np.zeros_like(model.y0)
     span = t_end - t0
     status = integrator.integrate(
-        model.y0, t0, t_end, record_t0, record_dt, n_record, model.params,
-        obs_kind.astype(np.int64), obs_index.astype(np.int64), atol, rel,
-        1e-7, sim.max_step_s, 1e-13, int(span / 2e-8) + 10_000, out, stats, y_final,
+        model.y0,
+        t0,
+        t_end,
+        record_t0,
+        record_dt,
+        n_record,
+        model.params,
+        obs_kind.astype(np.int64),
+        obs_index.astype(np.int64),
+        atol,
+        rel,
+        1e-7,
+        sim.max_step_s,
+        1e-13,
+        int(span / 2e-8) + 10_000,
+        out,
+        stats,
+        y_final,
     )
     return RawRecord(record_t0, record_dt, out, stats, y_final, int(status))
 
@@ -353,8 +399,9 @@ def simulate(scenario: Scenario, scenario_yaml: str = "") -> SimulationResult:
     return simulate_model(build_model(scenario), scenario_yaml, started)
 
 
-def simulate_model(model: Model, scenario_yaml: str = "",
-                   started: float | None = None) -> SimulationResult:
+def simulate_model(
+    model: Model, scenario_yaml: str = "", started: float | None = None
+) -> SimulationResult:
     """Integrate a built ``Model`` and return its record (see ``simulate``)."""
     started = time.perf_counter() if started is None else started
     scenario = model.scenario
@@ -383,8 +430,16 @@ def simulate_model(model: Model, scenario_yaml: str = "",
     record_t0 = sim.warmup_s - pad / fs_int
     t0 = min(0.0, record_t0)
     t_end = record_t0 + (n_int + 2 * pad - 1) / fs_int
-    raw = integrate_model(model, t_end, record_t0, 1.0 / fs_int, n_int + 2 * pad,
-                          np.array(kinds), np.array(indices), t0=t0)
+    raw = integrate_model(
+        model,
+        t_end,
+        record_t0,
+        1.0 / fs_int,
+        n_int + 2 * pad,
+        np.array(kinds),
+        np.array(indices),
+        t0=t0,
+    )
     if raw.status != integrator.OK:
         t_fail = raw.stats[integrator.T_FAIL]
         raise SimulationError(
@@ -402,10 +457,13 @@ def simulate_model(model: Model, scenario_yaml: str = "",
         x = raw.values[:, m] * scales[m]
         y = signal.resample_poly(x, 1, q, window=fir)
         start = pad // q
-        y = y[start: start + n_out].copy()
+        y = y[start : start + n_out].copy()
         channel = parse_channel(name)
-        level = noise.accel_rms_m_s2 if channel.quantity == "acceleration" else (
-            noise.disp_rms_m if channel.quantity == "displacement" else 0.0)
+        level = (
+            noise.accel_rms_m_s2
+            if channel.quantity == "acceleration"
+            else (noise.disp_rms_m if channel.quantity == "displacement" else 0.0)
+        )
         if level > 0:
             y += level * rng.standard_normal(n_out)
         signals[name] = y

@@ -68,8 +68,7 @@ FORMAT = "bearing-dataset"
 FORMAT_VERSION = 1
 CHUNK_SAMPLES = 1 << 20
 COPY_BATCH = 20  # runs copied per opening of the file being assembled
-COMPRESSION = {"compression": "gzip", "compression_opts": 4, "shuffle": True,
-               "fletcher32": True}
+COMPRESSION = {"compression": "gzip", "compression_opts": 4, "shuffle": True, "fletcher32": True}
 
 DONE, FAILED, ERROR = "done", "failed", "error"
 # failed: the simulation diverged (deterministic: kept, not recomputed);
@@ -99,13 +98,15 @@ COLUMN_NOTES = {
 
 
 # Columns of bearing-datasets schema 2 (REQUIRED and OPTIONAL): described there.
-STANDARD_COLUMNS = frozenset("""
+STANDARD_COLUMNS = frozenset(
+    """
     dataset signal_id recording_id native_label channel sensor_location fs n_samples
     fault_type fault_location sensor_at_fault signal_file signal_row_group signal_row
     quantity unit sensitivity axis sensor_mounting speed_rpm speed_profile load load_unit
     operating_condition fault_origin fault_size_mm fault_severity fault_severity_level
     bearing_id bearing_model bpfo bpfi bsf ftf repetition run_id time_s rul_s
-    """.split())
+    """.split()
+)
 
 
 def column_notes(df: pd.DataFrame, swept: dict[str, str] | None = None) -> dict[str, str]:
@@ -228,10 +229,23 @@ class OutputLock:
 def versions() -> dict[str, str]:
     from importlib import metadata
 
-    out = {"python": platform.python_version(), "platform": platform.platform(),
-           "hdf5": h5py.version.hdf5_version}
-    for name in ("bearing", "numpy", "scipy", "numba", "h5py", "pandas", "tables", "joblib",
-                 "pydantic", "pyyaml"):
+    out = {
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "hdf5": h5py.version.hdf5_version,
+    }
+    for name in (
+        "bearing",
+        "numpy",
+        "scipy",
+        "numba",
+        "h5py",
+        "pandas",
+        "tables",
+        "joblib",
+        "pydantic",
+        "pyyaml",
+    ):
         try:
             out[name] = metadata.version(name)
         except metadata.PackageNotFoundError:
@@ -300,11 +314,17 @@ class RunRecord:
 
     def attrs(self) -> dict[str, Any]:
         return {
-            "recording_id": self.recording_id, "status": self.status, "error": self.error,
-            "seed": np.int64(self.seed), "repetition": np.int64(self.repetition),
-            "wall_time_s": float(self.wall_time_s), "fs": float(self.fs),
-            "n_samples": np.int64(self.n_samples), "label": json.dumps(self.label),
-            "channels": json.dumps(self.channels), "computed_utc": self.computed_utc,
+            "recording_id": self.recording_id,
+            "status": self.status,
+            "error": self.error,
+            "seed": np.int64(self.seed),
+            "repetition": np.int64(self.repetition),
+            "wall_time_s": float(self.wall_time_s),
+            "fs": float(self.fs),
+            "n_samples": np.int64(self.n_samples),
+            "label": json.dumps(self.label),
+            "channels": json.dumps(self.channels),
+            "computed_utc": self.computed_utc,
             "bearing_version": self.bearing_version,
         }
 
@@ -312,25 +332,44 @@ class RunRecord:
 def record_from_result(run, result, wall_time_s: float) -> RunRecord:
     """``run``: a ``sweep.Run``; ``result``: its ``SimulationResult``."""
     return RunRecord(
-        recording_id=run.run_id, status=DONE, error="", seed=run.seed, repetition=run.repeat,
-        wall_time_s=wall_time_s, fs=float(result.sample_rate_hz), n_samples=result.n_samples,
+        recording_id=run.run_id,
+        status=DONE,
+        error="",
+        seed=run.seed,
+        repetition=run.repeat,
+        wall_time_s=wall_time_s,
+        fs=float(result.sample_rate_hz),
+        n_samples=result.n_samples,
         label=dict(result.label),
-        channels=[[c.name, c.quantity, c.unit, c.axis, c.body]
-                  for c in (result.channels[n] for n in result.signals)],
-        scenario_yaml=run.scenario_yaml(), parameters=result.parameters,
-        diagnostics=result.diagnostics.to_dict(), computed_utc=_utc_now(),
+        channels=[
+            [c.name, c.quantity, c.unit, c.axis, c.body]
+            for c in (result.channels[n] for n in result.signals)
+        ],
+        scenario_yaml=run.scenario_yaml(),
+        parameters=result.parameters,
+        diagnostics=result.diagnostics.to_dict(),
+        computed_utc=_utc_now(),
         bearing_version=versions()["bearing"],
     )
 
 
-def record_from_failure(run, status: str, error: str, wall_time_s: float,
-                        label: dict) -> RunRecord:
+def record_from_failure(run, status: str, error: str, wall_time_s: float, label: dict) -> RunRecord:
     sensor = run.resolved["sensor"]
     return RunRecord(
-        recording_id=run.run_id, status=status, error=error, seed=run.seed,
-        repetition=run.repeat, wall_time_s=wall_time_s, fs=float(sensor["sample_rate_hz"]),
-        n_samples=0, label=dict(label), channels=[], scenario_yaml=run.scenario_yaml(),
-        parameters={"scenario": run.resolved}, diagnostics={}, computed_utc=_utc_now(),
+        recording_id=run.run_id,
+        status=status,
+        error=error,
+        seed=run.seed,
+        repetition=run.repeat,
+        wall_time_s=wall_time_s,
+        fs=float(sensor["sample_rate_hz"]),
+        n_samples=0,
+        label=dict(label),
+        channels=[],
+        scenario_yaml=run.scenario_yaml(),
+        parameters={"scenario": run.resolved},
+        diagnostics={},
+        computed_utc=_utc_now(),
         bearing_version=versions()["bearing"],
     )
 
@@ -349,22 +388,28 @@ def _write_run(group: h5py.Group, record: RunRecord, signals: dict[str, np.ndarr
         data = np.asarray(signals[name])
         opts = dict(COMPRESSION, chunks=(min(data.shape[0], CHUNK_SAMPLES),)) if data.size else {}
         ds = group.create_dataset(name, data=data, **opts)
-        ds.attrs.update({"quantity": quantity, "unit": unit, "axis": axis,
-                         "fs": record.fs})
+        ds.attrs.update({"quantity": quantity, "unit": unit, "axis": axis, "fs": record.fs})
 
 
 def _read_record(group: h5py.Group) -> RunRecord:
     a = group.attrs
     meta = group["meta"]
     return RunRecord(
-        recording_id=str(a["recording_id"]), status=str(a["status"]), error=str(a["error"]),
-        seed=int(a["seed"]), repetition=int(a["repetition"]),
-        wall_time_s=float(a["wall_time_s"]), fs=float(a["fs"]), n_samples=int(a["n_samples"]),
-        label=json.loads(a["label"]), channels=json.loads(a["channels"]),
+        recording_id=str(a["recording_id"]),
+        status=str(a["status"]),
+        error=str(a["error"]),
+        seed=int(a["seed"]),
+        repetition=int(a["repetition"]),
+        wall_time_s=float(a["wall_time_s"]),
+        fs=float(a["fs"]),
+        n_samples=int(a["n_samples"]),
+        label=json.loads(a["label"]),
+        channels=json.loads(a["channels"]),
         scenario_yaml=meta["scenario.yaml"].asstr()[()],
         parameters=json.loads(meta["parameters.json"].asstr()[()]),
         diagnostics=json.loads(meta["diagnostics.json"].asstr()[()]),
-        computed_utc=str(a["computed_utc"]), bearing_version=str(a["bearing_version"]),
+        computed_utc=str(a["computed_utc"]),
+        bearing_version=str(a["bearing_version"]),
     )
 
 
@@ -421,6 +466,8 @@ def read_existing(output: Path) -> dict[str, Source]:
 
 # --- tables ----------------------------------------------------------------------------
 LABEL_COLUMNS = ("fault_type", "fault_location", "fault_detail", "fault_size_mm")
+
+
 def _orders(resolved: dict) -> tuple[str, dict[str, float]]:
     from .geometry import kinematic_frequencies
     from .scenario import BearingSpec
@@ -431,6 +478,7 @@ def _orders(resolved: dict) -> tuple[str, dict[str, float]]:
 
 def _scalar_columns(values: list[Any]) -> list[Any]:
     """A column of swept values: numbers and booleans stay, anything else is JSON text."""
+
     def simple(v):
         return isinstance(v, (bool, int, float)) and v is not None
 
@@ -443,22 +491,24 @@ def _scalar_columns(values: list[Any]) -> list[Any]:
 
 def _sensor_at_fault(sensor_location: str, fault_location: str) -> bool:
     """bearing-datasets' rule: the sensor is at (or contains, or is in) a fault location."""
+
     def contains(a, b):
         return a == b or (b.startswith(a + "_") and not b.endswith("_supply"))
 
     parts = [p for p in fault_location.split("+") if p not in ("none", "unknown")]
     return sensor_location != "unknown" and any(
-        contains(sensor_location, p) or contains(p, sensor_location) for p in parts)
+        contains(sensor_location, p) or contains(p, sensor_location) for p in parts
+    )
 
 
 def build_tables(plan, records: dict[str, RunRecord]) -> tuple[pd.DataFrame, pd.DataFrame]:
     """The runs table (one row per run) and the signals table (one row per channel)."""
     run_rows, signal_rows = [], []
     orders_cache: dict[str, tuple[str, dict]] = {}
-    swept = {column_name(p): _scalar_columns([get_swept(r, p) for r in plan.runs])
-             for p in plan.paths}
-    extra_label = sorted({k for rec in records.values() for k in rec.label}
-                         - set(LABEL_COLUMNS))
+    swept = {
+        column_name(p): _scalar_columns([get_swept(r, p) for r in plan.runs]) for p in plan.paths
+    }
+    extra_label = sorted({k for rec in records.values() for k in rec.label} - set(LABEL_COLUMNS))
     for i, run in enumerate(plan.runs):
         rec = records[run.run_id]
         res = run.resolved
@@ -468,10 +518,20 @@ def build_tables(plan, records: dict[str, RunRecord]) -> tuple[pd.DataFrame, pd.
         model, orders = orders_cache[key]
         op = res["operating"]
         end = op.get("shaft_speed_end_hz")
-        profile = ("constant" if end is None or end == op["shaft_speed_hz"]
-                   else "increasing" if end > op["shaft_speed_hz"] else "decreasing")
-        label = {"fault_type": "unknown", "fault_location": "unknown",
-                 "fault_detail": "unknown", "fault_size_mm": 0.0, **rec.label}
+        profile = (
+            "constant"
+            if end is None or end == op["shaft_speed_hz"]
+            else "increasing"
+            if end > op["shaft_speed_hz"]
+            else "decreasing"
+        )
+        label = {
+            "fault_type": "unknown",
+            "fault_location": "unknown",
+            "fault_detail": "unknown",
+            "fault_size_mm": 0.0,
+            **rec.label,
+        }
         row = {
             "recording_id": run.run_id,
             "dataset": plan.name,
@@ -498,53 +558,102 @@ def build_tables(plan, records: dict[str, RunRecord]) -> tuple[pd.DataFrame, pd.
         run_rows.append(row)
         for name, quantity, unit, axis, body in rec.channels:
             sensor_location = "test_bearing"
-            signal_rows.append({
-                "dataset": plan.name,
-                "signal_id": f"{run.run_id}/{name}",
-                "recording_id": run.run_id,
-                "native_label": label["fault_detail"],
-                "channel": name,
-                "sensor_location": sensor_location,
-                "fs": rec.fs,
-                "n_samples": np.int64(rec.n_samples),
-                "fault_type": label["fault_type"],
-                "fault_location": label["fault_location"],
-                "sensor_at_fault": _sensor_at_fault(sensor_location, label["fault_location"]),
-                "signal_file": f"runs/{run.run_id}/{name}",
-                "signal_row_group": np.int64(0),
-                "signal_row": np.int64(0),
-                "quantity": quantity,
-                "unit": unit,
-                "sensitivity": "none",
-                "axis": axis,
-                "sensor_mounting": SENSOR_MOUNTING.get(body, "none"),
-                **{k: row[k] for k in ("speed_rpm", "speed_profile", "load", "load_unit",
-                                       "fault_size_mm", "bearing_model", "bpfo", "bpfi",
-                                       "bsf", "ftf", "repetition", "fault_detail", "seed",
-                                       "duration_s")},
-                **{k: row[k] for k in extra_label},
-                **{c: row[c] for c in swept},
-            })
+            signal_rows.append(
+                {
+                    "dataset": plan.name,
+                    "signal_id": f"{run.run_id}/{name}",
+                    "recording_id": run.run_id,
+                    "native_label": label["fault_detail"],
+                    "channel": name,
+                    "sensor_location": sensor_location,
+                    "fs": rec.fs,
+                    "n_samples": np.int64(rec.n_samples),
+                    "fault_type": label["fault_type"],
+                    "fault_location": label["fault_location"],
+                    "sensor_at_fault": _sensor_at_fault(sensor_location, label["fault_location"]),
+                    "signal_file": f"runs/{run.run_id}/{name}",
+                    "signal_row_group": np.int64(0),
+                    "signal_row": np.int64(0),
+                    "quantity": quantity,
+                    "unit": unit,
+                    "sensitivity": "none",
+                    "axis": axis,
+                    "sensor_mounting": SENSOR_MOUNTING.get(body, "none"),
+                    **{
+                        k: row[k]
+                        for k in (
+                            "speed_rpm",
+                            "speed_profile",
+                            "load",
+                            "load_unit",
+                            "fault_size_mm",
+                            "bearing_model",
+                            "bpfo",
+                            "bpfi",
+                            "bsf",
+                            "ftf",
+                            "repetition",
+                            "fault_detail",
+                            "seed",
+                            "duration_s",
+                        )
+                    },
+                    **{k: row[k] for k in extra_label},
+                    **{c: row[c] for c in swept},
+                }
+            )
     runs = pd.DataFrame(run_rows)
     signals = pd.DataFrame(signal_rows, columns=_signal_columns(plan, extra_label))
     return runs, signals
 
 
 def _signal_columns(plan, extra_label) -> list[str]:
-    return ["dataset", "signal_id", "recording_id", "native_label", "channel",
-            "sensor_location", "fs", "n_samples", "fault_type", "fault_location",
-            "sensor_at_fault", "signal_file", "signal_row_group", "signal_row", "quantity",
-            "unit", "sensitivity", "axis", "sensor_mounting", "speed_rpm", "speed_profile",
-            "load", "load_unit", "fault_size_mm", "bearing_model", "bpfo", "bpfi", "bsf",
-            "ftf", "repetition", "fault_detail", "seed", "duration_s", *extra_label,
-            *map(column_name, plan.paths)]
+    return [
+        "dataset",
+        "signal_id",
+        "recording_id",
+        "native_label",
+        "channel",
+        "sensor_location",
+        "fs",
+        "n_samples",
+        "fault_type",
+        "fault_location",
+        "sensor_at_fault",
+        "signal_file",
+        "signal_row_group",
+        "signal_row",
+        "quantity",
+        "unit",
+        "sensitivity",
+        "axis",
+        "sensor_mounting",
+        "speed_rpm",
+        "speed_profile",
+        "load",
+        "load_unit",
+        "fault_size_mm",
+        "bearing_model",
+        "bpfo",
+        "bpfi",
+        "bsf",
+        "ftf",
+        "repetition",
+        "fault_detail",
+        "seed",
+        "duration_s",
+        *extra_label,
+        *map(column_name, plan.paths),
+    ]
 
 
-RUN_COLUMNS = frozenset("""
+RUN_COLUMNS = frozenset(
+    """
     recording_id dataset status error wall_time_s seed repetition bearing_model speed_rpm
     speed_profile load load_unit bpfo bpfi bsf ftf fs n_samples duration_s n_channels
     channels
-    """.split()) | set(LABEL_COLUMNS)
+    """.split()
+) | set(LABEL_COLUMNS)
 
 
 def column_name(path: str) -> str:
@@ -578,13 +687,27 @@ def _write_table(path: Path, key: str, df: pd.DataFrame) -> None:
         if df.empty:
             df.to_hdf(path, key=key, mode="a", format="fixed")
         else:
-            df.to_hdf(path, key=key, mode="a", format="table", data_columns=True,
-                      index=False, encoding="utf-8", complevel=4, complib="zlib")
+            df.to_hdf(
+                path,
+                key=key,
+                mode="a",
+                format="table",
+                data_columns=True,
+                index=False,
+                encoding="utf-8",
+                complevel=4,
+                complib="zlib",
+            )
 
 
 # --- assembly --------------------------------------------------------------------------
-def assemble(output: Path, plan, sources: dict[str, Source], command: str,
-             fresh: dict[str, tuple[RunRecord, dict]] | None = None) -> None:
+def assemble(
+    output: Path,
+    plan,
+    sources: dict[str, Source],
+    command: str,
+    fresh: dict[str, tuple[RunRecord, dict]] | None = None,
+) -> None:
     """Write the dataset of ``plan`` to ``output`` atomically.
 
     Every run of the plan comes from ``sources`` (copied chunk for chunk from a part or
@@ -606,21 +729,34 @@ def assemble(output: Path, plan, sources: dict[str, Source], command: str,
         _write_table(tmp, "tables/signals", signals)
         n_failed = int((runs["status"] != DONE).sum())
         provenance = {
-            "format": FORMAT, "format_version": FORMAT_VERSION, "dataset": plan.name,
-            "created_utc": _utc_now(), "command": command, "source": plan.source,
-            "config_sha256": plan.config_sha256, "versions": versions(),
-            "n_runs": len(plan.runs), "n_failed": n_failed,
+            "format": FORMAT,
+            "format_version": FORMAT_VERSION,
+            "dataset": plan.name,
+            "created_utc": _utc_now(),
+            "command": command,
+            "source": plan.source,
+            "config_sha256": plan.config_sha256,
+            "versions": versions(),
+            "n_runs": len(plan.runs),
+            "n_failed": n_failed,
             "swept": {column_name(p): p for p in plan.paths},
         }
         with h5py.File(tmp, "a") as f:
-            f.attrs.update({
-                "bearing_format": FORMAT, "bearing_format_version": FORMAT_VERSION,
-                "dataset": plan.name, "created_utc": provenance["created_utc"],
-                "command": command, "bearing_version": provenance["versions"]["bearing"],
-                "config_sha256": plan.config_sha256, "n_runs": len(plan.runs),
-                "n_done": len(plan.runs) - n_failed, "n_failed": n_failed,
-                "swept_paths": json.dumps(list(plan.paths)),
-            })
+            f.attrs.update(
+                {
+                    "bearing_format": FORMAT,
+                    "bearing_format_version": FORMAT_VERSION,
+                    "dataset": plan.name,
+                    "created_utc": provenance["created_utc"],
+                    "command": command,
+                    "bearing_version": provenance["versions"]["bearing"],
+                    "config_sha256": plan.config_sha256,
+                    "n_runs": len(plan.runs),
+                    "n_done": len(plan.runs) - n_failed,
+                    "n_failed": n_failed,
+                    "swept_paths": json.dumps(list(plan.paths)),
+                }
+            )
             _text(f, "config.yaml", plan.text)
             _text(f, "provenance.json", json.dumps(provenance, indent=1, sort_keys=True))
             group = f.create_group("runs")
@@ -634,7 +770,7 @@ def assemble(output: Path, plan, sources: dict[str, Source], command: str,
         batch: list[tuple[Path, list[str]]] = []
         for path, rids in by_file.items():
             for k in range(0, len(rids), COPY_BATCH):
-                batch.append((path, rids[k:k + COPY_BATCH]))
+                batch.append((path, rids[k : k + COPY_BATCH]))
         pending = list(batch)
         while pending:
             count = 0
@@ -662,8 +798,10 @@ def stored_state(output: Path) -> dict[str, Any] | None:
     if not output.exists():
         return None
     with h5py.File(output, "r") as f:
-        return {"config_sha256": str(f.attrs.get("config_sha256", "")),
-                "run_ids": sorted(f.get("runs", {}).keys())}
+        return {
+            "config_sha256": str(f.attrs.get("config_sha256", "")),
+            "run_ids": sorted(f.get("runs", {}).keys()),
+        }
 
 
 def write_simulation(output: Path, result, command: str = "", source: str = "") -> None:
@@ -739,10 +877,12 @@ class Signals:
     def meta(self, run_id: str) -> dict[str, Any]:
         """Stored metadata of a run: parameters, diagnostics, scenario_yaml, label."""
         g = self._h5()["runs"][run_id]
-        return {"parameters": json.loads(g["meta/parameters.json"].asstr()[()]),
-                "diagnostics": json.loads(g["meta/diagnostics.json"].asstr()[()]),
-                "scenario_yaml": g["meta/scenario.yaml"].asstr()[()],
-                "label": json.loads(g.attrs["label"])}
+        return {
+            "parameters": json.loads(g["meta/parameters.json"].asstr()[()]),
+            "diagnostics": json.loads(g["meta/diagnostics.json"].asstr()[()]),
+            "scenario_yaml": g["meta/scenario.yaml"].asstr()[()],
+            "label": json.loads(g.attrs["label"]),
+        }
 
     def close(self) -> None:
         if self._file is not None and self._pid == os.getpid():
@@ -803,8 +943,9 @@ def open_dataset(path: str | Path) -> Dataset:
         provenance = json.loads(f["provenance.json"].asstr()[()])
         config = f["config.yaml"].asstr()[()]
     done = runs.loc[runs["status"] == DONE, "recording_id"].tolist()
-    return Dataset(runs=runs, signals=Signals(path, table, done), provenance=provenance,
-                   config=config)
+    return Dataset(
+        runs=runs, signals=Signals(path, table, done), provenance=provenance, config=config
+    )
 
 
 load = open_dataset

@@ -39,8 +39,9 @@ class Profile(NamedTuple):
 
 def sinusoid_profile(amplitude_m: float, order: int, phase_rad: float = 0.0) -> Profile:
     """One sinusoid of ``order`` waves per circumference (paper eq. 2, ``lambda = 2 pi R / k``)."""
-    return Profile(np.array([int(order)]), np.array([float(amplitude_m)]),
-                   np.array([float(phase_rad)]))
+    return Profile(
+        np.array([int(order)]), np.array([float(amplitude_m)]), np.array([float(phase_rad)])
+    )
 
 
 def profile_value(profile: Profile, theta) -> np.ndarray:
@@ -88,8 +89,13 @@ def profile_peak(profile: Profile) -> tuple[float, float]:
     return best_val, best_theta
 
 
-def random_profile(n_components: int, order_min: int, order_max: int, max_deviation_m: float,
-                   rng: np.random.Generator) -> Profile:
+def random_profile(
+    n_components: int,
+    order_min: int,
+    order_max: int,
+    max_deviation_m: float,
+    rng: np.random.Generator,
+) -> Profile:
     """Sum of ``n_components`` sinusoids with random amplitudes, phases and *distinct* whole
     orders drawn from ``[order_min, order_max]``, scaled so that ``max |dr|`` is exactly
     ``max_deviation_m`` (paper eqs. 3 and 5: random amplitudes ``a r_1``, random frequencies,
@@ -105,8 +111,7 @@ def random_profile(n_components: int, order_min: int, order_max: int, max_deviat
             f"n_components: {n_components} distinct orders do not fit in"
             f" [{order_min}, {order_max}] ({n_orders} orders)"
         )
-    orders = np.sort(rng.choice(np.arange(order_min, order_max + 1), n_components,
-                                replace=False))
+    orders = np.sort(rng.choice(np.arange(order_min, order_max + 1), n_components, replace=False))
     amplitudes = rng.uniform(0.0, 1.0, n_components)
     amplitudes[amplitudes == 0.0] = 1.0  # keep every drawn order present
     phases = rng.uniform(0.0, TWO_PI, n_components)
@@ -133,8 +138,7 @@ def hermite_table_error(max_order: int, n: int) -> float:
 
 
 # --- local defects: sharp-edged closed forms (ORACLES O9) -----------------------------
-def race_gap_drop_m(race_radius_m: float, ball_radius_m: float, width_m: float,
-                    race: str) -> float:
+def race_gap_drop_m(race_radius_m: float, ball_radius_m: float, width_m: float, race: str) -> float:
     """Radial travel of the ball centre into a sharp-edged gap of arc width ``width_m`` on a
     race of radius ``race_radius_m`` (O9), the ball resting on both edges.
 
@@ -162,8 +166,7 @@ def race_gap_drop_m(race_radius_m: float, ball_radius_m: float, width_m: float,
     raise ValueError(f"race must be 'outer' or 'inner', got {race!r}")
 
 
-def ball_gap_drop_m(ball_radius_m: float, race_radius_m: float, width_m: float,
-                    race: str) -> float:
+def ball_gap_drop_m(ball_radius_m: float, race_radius_m: float, width_m: float, race: str) -> float:
     """Approach of the ball centre to a race when a sharp-edged gap of arc width ``width_m``
     on the *ball* faces that race, the race resting on both edges of the gap.
 
@@ -190,15 +193,17 @@ def ball_gap_drop_m(ball_radius_m: float, race_radius_m: float, width_m: float,
     raise ValueError(f"race must be 'outer' or 'inner', got {race!r}")
 
 
-def gap_drop_small_width_m(race_radius_m: float, ball_radius_m: float, width_m: float,
-                           race: str) -> float:
+def gap_drop_small_width_m(
+    race_radius_m: float, ball_radius_m: float, width_m: float, race: str
+) -> float:
     """O9's small-width limit ``w^2/(8 r) -+ w^2/(8 R)`` (- outer race, + inner race)."""
     sign = -1.0 if race == "outer" else 1.0
     return width_m**2 / (8.0 * ball_radius_m) + sign * width_m**2 / (8.0 * race_radius_m)
 
 
-def gap_passage_time_s(width_m: float, surface_radius_m: float,
-                       relative_speed_rad_s: float) -> float:
+def gap_passage_time_s(
+    width_m: float, surface_radius_m: float, relative_speed_rad_s: float
+) -> float:
     """Time the contact needs to cross a gap of arc width ``w``: ``w / (R omega_rel)`` (O9),
     ``omega_rel`` the angular speed of the contact relative to the surface carrying the gap
     (cage speed for the outer race, shaft minus cage for the inner race, ball spin relative to
@@ -214,9 +219,14 @@ class EdgeElement(NamedTuple):
     radius_m: float
 
 
-def edge_elements(surface_radius_m: float, center_rad: float, width_m: float,
-                  edge_radius_m: float, material_outside: bool,
-                  per_edge: int = 1) -> tuple[list[EdgeElement], float]:
+def edge_elements(
+    surface_radius_m: float,
+    center_rad: float,
+    width_m: float,
+    edge_radius_m: float,
+    material_outside: bool,
+    per_edge: int = 1,
+) -> tuple[list[EdgeElement], float]:
     """Fault elements rounding the two edges of a gap, and the half-width (rad) of the
     window in which the surface itself is missing.
 
@@ -249,8 +259,9 @@ def edge_elements(surface_radius_m: float, center_rad: float, width_m: float,
 
 
 # --- envelope analysis (test helper) --------------------------------------------------
-def envelope_spectrum(x: np.ndarray, sample_rate_hz: float, band_hz: tuple[float, float],
-                      order: int = 6) -> tuple[np.ndarray, np.ndarray]:
+def envelope_spectrum(
+    x: np.ndarray, sample_rate_hz: float, band_hz: tuple[float, float], order: int = 6
+) -> tuple[np.ndarray, np.ndarray]:
     """Amplitude spectrum of the envelope of ``x`` band-passed to ``band_hz``.
 
     Zero-phase Butterworth band-pass (second-order sections), ``|hilbert|``, mean removed,
@@ -274,8 +285,9 @@ def amplitude_spectrum(x: np.ndarray, sample_rate_hz: float) -> tuple[np.ndarray
     return np.fft.rfftfreq(x.size, 1.0 / sample_rate_hz), spec
 
 
-def peak_near(freqs: np.ndarray, spec: np.ndarray, f0: float, half_width_hz: float
-              ) -> tuple[float, float]:
+def peak_near(
+    freqs: np.ndarray, spec: np.ndarray, f0: float, half_width_hz: float
+) -> tuple[float, float]:
     """Frequency (parabolic interpolation on the log spectrum) and height of the largest bin
     within ``f0 +- half_width_hz``."""
     sel = np.flatnonzero(np.abs(freqs - f0) <= half_width_hz)

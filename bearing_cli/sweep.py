@@ -109,7 +109,8 @@ def _axis(path: str, value: Any) -> list[Any] | Range:
             problems = "; ".join(
                 (".".join(str(p) for p in e["loc"]) + ": " if e["loc"] else "")
                 + ("unknown key" if e["type"] == "extra_forbidden" else e["msg"])
-                for e in exc.errors())
+                for e in exc.errors()
+            )
             raise ValueError(f"{path}: bad range ({problems}); give {AXIS_HELP}") from None
     if isinstance(value, Range):
         return value
@@ -144,17 +145,18 @@ class SweepSpec(_Model):
     @classmethod
     def _zip(cls, value):
         if not isinstance(value, list) or not all(isinstance(g, dict) for g in value):
-            raise ValueError("zip: give a list of groups, each a mapping of scenario path -> "
-                             "value list")
-        return [{k: _axis(f"zip.{i}.{k}", v) for k, v in g.items()}
-                for i, g in enumerate(value)]
+            raise ValueError(
+                "zip: give a list of groups, each a mapping of scenario path -> value list"
+            )
+        return [{k: _axis(f"zip.{i}.{k}", v) for k, v in g.items()} for i, g in enumerate(value)]
 
 
 # --- canonical form and hashing ------------------------------------------------------
 def canonical_json(obj: Any) -> str:
     """Sorted keys, no spaces, shortest float repr: the same text in any process."""
-    return json.dumps(obj, sort_keys=True, separators=(",", ":"), ensure_ascii=False,
-                      allow_nan=False)
+    return json.dumps(
+        obj, sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=False
+    )
 
 
 def sha256_hex(obj: Any) -> str:
@@ -164,9 +166,11 @@ def sha256_hex(obj: Any) -> str:
 def derive_seed(resolved: dict, repeat: int) -> int:
     """Seed of a run from the run itself (see the module docstring)."""
     scenario = {k: v for k, v in resolved.items() if k not in ("seed", "name")}
-    digest = hashlib.sha256(canonical_json(
-        {"base_seed": resolved.get("seed", 0), "repeat": repeat, "scenario": scenario}
-    ).encode()).digest()
+    digest = hashlib.sha256(
+        canonical_json(
+            {"base_seed": resolved.get("seed", 0), "repeat": repeat, "scenario": scenario}
+        ).encode()
+    ).digest()
     return int.from_bytes(digest[:8], "big") >> 1
 
 
@@ -307,8 +311,7 @@ def _axes(spec: SweepSpec, source: str) -> list[tuple[list[str], list[list[Any]]
     for paths, rows, where in axes:
         for p in paths:
             if p in seen:
-                raise ScenarioError(f"{source}: {where}: `{p}` is swept twice (also in"
-                                    f" {seen[p]})")
+                raise ScenarioError(f"{source}: {where}: `{p}` is swept twice (also in {seen[p]})")
             seen[p] = where
             try:
                 split_path(p)
@@ -323,8 +326,7 @@ def _axes(spec: SweepSpec, source: str) -> list[tuple[list[str], list[list[Any]]
             for other in seen:
                 if other != p and other.startswith(p + "."):
                     raise ScenarioError(
-                        f"{source}: {where}: `{p}` and `{other}` are both swept; sweep one"
-                        " of them"
+                        f"{source}: {where}: `{p}` and `{other}` are both swept; sweep one of them"
                     )
     return axes
 
@@ -359,8 +361,9 @@ def expand(data: Any, text: str, source: str) -> SweepPlan:
     spec = None
     if raw_sweep is not None:
         if not isinstance(raw_sweep, dict):
-            raise ScenarioError(f"{source}: sweep: give a mapping with grid, zip and/or"
-                                f" repeats, not {raw_sweep!r}")
+            raise ScenarioError(
+                f"{source}: sweep: give a mapping with grid, zip and/or repeats, not {raw_sweep!r}"
+            )
         try:
             spec = SweepSpec.model_validate(raw_sweep)
         except ValidationError as exc:
@@ -405,12 +408,21 @@ def expand(data: Any, text: str, source: str) -> SweepPlan:
             rid = run_id_of(run_dict)
             where = _describe_point(paths, values) + (f", repeat {r}" if repeats > 1 else "")
             if rid in by_id:
-                errors.append(f"{source}: runs ({by_id[rid]}) and ({where}) are the same"
-                              " scenario; remove the duplicate value")
+                errors.append(
+                    f"{source}: runs ({by_id[rid]}) and ({where}) are the same"
+                    " scenario; remove the duplicate value"
+                )
             by_id[rid] = where or "base"
-            runs.append(Run(index=index, run_id=rid, repeat=r, seed=seed,
-                            point={**point, **({"repeat": r} if repeats > 1 else {})},
-                            resolved=run_dict))
+            runs.append(
+                Run(
+                    index=index,
+                    run_id=rid,
+                    repeat=r,
+                    seed=seed,
+                    point={**point, **({"repeat": r} if repeats > 1 else {})},
+                    resolved=run_dict,
+                )
+            )
             index += 1
         if len(errors) >= 20:
             break
@@ -419,8 +431,9 @@ def expand(data: Any, text: str, source: str) -> SweepPlan:
     if not runs:
         raise ScenarioError(f"{source}: the sweep has no runs (empty grid)")
     name = str(data.get("name") or Path(source).stem)
-    return SweepPlan(source=source, text=text, base=data, spec=spec, runs=runs, paths=paths,
-                     name=name)
+    return SweepPlan(
+        source=source, text=text, base=data, spec=spec, runs=runs, paths=paths, name=name
+    )
 
 
 def _sweep_errors(exc: ValidationError, source: str) -> str:
@@ -446,8 +459,10 @@ def _resolve(start, create, paths, values, order, axes, source):
         try:
             set_path(run, paths[i], copy.deepcopy(values[i]), create)
         except PathError as exc:
-            return None, (f"{source}: {where_of[paths[i]]}: the sweep path `{paths[i]}` does not"
-                          f" exist in the scenario format: {exc}")
+            return None, (
+                f"{source}: {where_of[paths[i]]}: the sweep path `{paths[i]}` does not"
+                f" exist in the scenario format: {exc}"
+            )
     try:
         scenario = Scenario.model_validate(run)
     except ValidationError as exc:
@@ -456,8 +471,10 @@ def _resolve(start, create, paths, values, order, axes, source):
             loc = ".".join(str(p) for p in err["loc"])
             swept = next((p for p in paths if loc == p or loc.startswith(p + ".")), None)
             if err["type"] == "extra_forbidden" and swept is not None and create:
-                lines.append(f"{source}: {where_of[swept]}: the sweep path `{swept}` does not"
-                             " exist in the scenario format (see `bearing schema`)")
+                lines.append(
+                    f"{source}: {where_of[swept]}: the sweep path `{swept}` does not"
+                    " exist in the scenario format (see `bearing schema`)"
+                )
                 continue
             if swept is None:
                 swept = next((p for p in paths if p.startswith(loc + ".")), None)
@@ -489,7 +506,13 @@ def load_plan(path: str | Path) -> SweepPlan:
 def plan_from_scenario(scenario: Scenario, text: str, source: str) -> SweepPlan:
     """A one-run plan for ``bearing simulate``: the scenario as given, its own seed."""
     resolved = scenario.model_dump(mode="json")
-    run = Run(index=0, run_id=run_id_of(resolved), repeat=0, seed=scenario.seed, point={},
-              resolved=resolved)
+    run = Run(
+        index=0,
+        run_id=run_id_of(resolved),
+        repeat=0,
+        seed=scenario.seed,
+        point={},
+        resolved=resolved,
+    )
     name = scenario.name or Path(source).stem
     return SweepPlan(source=source, text=text, base=resolved, spec=None, runs=[run], name=name)

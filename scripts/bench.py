@@ -42,8 +42,7 @@ def _scenario(duration: float, config: str = CASES["healthy"]):
     return scenario
 
 
-def run_case(label: str, duration: float, config: str = CASES["healthy"],
-             repeat: int = 1) -> dict:
+def run_case(label: str, duration: float, config: str = CASES["healthy"], repeat: int = 1) -> dict:
     """Simulate a case ``repeat`` times and keep the fastest (the machine is noisy; the
     work is identical each time, so the minimum is the least disturbed)."""
     scenario = _scenario(duration, config)
@@ -63,10 +62,12 @@ def run_case(label: str, duration: float, config: str = CASES["healthy"],
         "mean_step_us": span / d.accepted_steps * 1e6,
         "rms": float(np.std(result.signals["outer_ring.accel_y"])),
     }
-    print(f"{label}: {duration:g} s simulated in {wall:.3f} s wall, rtf {out['rtf']:.2f},"
-          f" {d.rhs_evaluations} RHS ({out['ns_per_rhs']:.0f} ns each incl. integrator),"
-          f" {d.accepted_steps} steps (mean {out['mean_step_us']:.2f} us),"
-          f" {d.rejected_steps} rejected, accel_y RMS {out['rms']:.1f} m/s^2")
+    print(
+        f"{label}: {duration:g} s simulated in {wall:.3f} s wall, rtf {out['rtf']:.2f},"
+        f" {d.rhs_evaluations} RHS ({out['ns_per_rhs']:.0f} ns each incl. integrator),"
+        f" {d.accepted_steps} steps (mean {out['mean_step_us']:.2f} us),"
+        f" {d.rejected_steps} rejected, accel_y RMS {out['rms']:.1f} m/s^2"
+    )
     return out
 
 
@@ -78,8 +79,9 @@ def solve_ivp_ratio(span: float = 2e-3) -> tuple[float, float, float]:
     atol, _ = tolerances(model.layout, scenario.simulation.rtol)
     f = rhs_python(model)
     t0 = time.perf_counter()
-    sol = solve_ivp(f, (0.0, span), model.y0, method="RK45", rtol=scenario.simulation.rtol,
-                    atol=atol)
+    sol = solve_ivp(
+        f, (0.0, span), model.y0, method="RK45", rtol=scenario.simulation.rtol, atol=atol
+    )
     wall_ref = time.perf_counter() - t0
     assert sol.success, sol.message
     from bearing_cli.channels import STATE
@@ -91,8 +93,10 @@ def solve_ivp_ratio(span: float = 2e-3) -> tuple[float, float, float]:
         t0 = time.perf_counter()
         integrate_model(model, span, 0.0, span, 1, np.full(1, STATE), idx)
         best = min(best, time.perf_counter() - t0)
-    print(f"solve_ivp RK45 on rhs.py_func: {span * 1e3:g} ms in {wall_ref:.2f} s"
-          f" ({sol.nfev} RHS); compiled: {best * 1e3:.2f} ms -> ratio {wall_ref / best:.0f}")
+    print(
+        f"solve_ivp RK45 on rhs.py_func: {span * 1e3:g} ms in {wall_ref:.2f} s"
+        f" ({sol.nfev} RHS); compiled: {best * 1e3:.2f} ms -> ratio {wall_ref / best:.0f}"
+    )
     return wall_ref / best, wall_ref, best
 
 
@@ -101,17 +105,23 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=1.0, help="simulated seconds")
     parser.add_argument("--repeat", type=int, default=3, help="runs per case (best kept)")
     args = parser.parse_args()
-    print(f"machine: {platform.machine()}, {platform.processor() or 'cpu'},"
-          f" python {platform.python_version()}; one core (numba is single-threaded)")
+    print(
+        f"machine: {platform.machine()}, {platform.processor() or 'cpu'},"
+        f" python {platform.python_version()}; one core (numba is single-threaded)"
+    )
     run_case("warm-up (compile/cache load)", 0.01)
     healthy = run_case("healthy", args.duration, repeat=args.repeat)
     for label, config in list(CASES.items())[1:]:
         res = run_case(label, args.duration, config, repeat=args.repeat)
-        print(f"  cost over healthy: {100 * (res['wall'] / healthy['wall'] - 1):+.1f} % wall,"
-              f" {100 * (res['ns_per_rhs'] / healthy['ns_per_rhs'] - 1):+.1f} % per RHS")
+        print(
+            f"  cost over healthy: {100 * (res['wall'] / healthy['wall'] - 1):+.1f} % wall,"
+            f" {100 * (res['ns_per_rhs'] / healthy['ns_per_rhs'] - 1):+.1f} % per RHS"
+        )
     ratio, _, _ = solve_ivp_ratio()
-    print(f"RESULT rtf={healthy['rtf']:.2f} speedup_vs_solve_ivp={ratio:.0f}"
-          f" ns_per_rhs={healthy['ns_per_rhs']:.0f}")
+    print(
+        f"RESULT rtf={healthy['rtf']:.2f} speedup_vs_solve_ivp={ratio:.0f}"
+        f" ns_per_rhs={healthy['ns_per_rhs']:.0f}"
+    )
 
 
 if __name__ == "__main__":

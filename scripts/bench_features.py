@@ -89,16 +89,38 @@ def make_dataset(path: Path, n_runs: int, duration_s: float) -> float:
         rng = np.random.default_rng(i)
         bpfo = 4.084135 * speed  # 6003, rolling without slip
         signals = {c: synth_signal(rng, n, bpfo, faulty) for c in CHANNELS}
-        label = ({"fault_type": "outer", "fault_location": "test_bearing",
-                  "fault_detail": "local", "fault_size_mm": 1.0} if faulty else
-                 {"fault_type": "normal", "fault_location": "none", "fault_detail": "none",
-                  "fault_size_mm": 0.0})
+        label = (
+            {
+                "fault_type": "outer",
+                "fault_location": "test_bearing",
+                "fault_detail": "local",
+                "fault_size_mm": 1.0,
+            }
+            if faulty
+            else {
+                "fault_type": "normal",
+                "fault_location": "none",
+                "fault_detail": "none",
+                "fault_size_mm": 0.0,
+            }
+        )
         record = store.RunRecord(
-            recording_id=run.run_id, status=store.DONE, error="", seed=run.seed,
-            repetition=run.repeat, wall_time_s=0.0, fs=FS, n_samples=n, label=label,
+            recording_id=run.run_id,
+            status=store.DONE,
+            error="",
+            seed=run.seed,
+            repetition=run.repeat,
+            wall_time_s=0.0,
+            fs=FS,
+            n_samples=n,
+            label=label,
             channels=[[c, "acceleration", "m/s^2", c[-1], "outer_ring"] for c in CHANNELS],
-            scenario_yaml=run.scenario_yaml(), parameters={"scenario": run.resolved},
-            diagnostics={}, computed_utc=store._utc_now(), bearing_version=versions)
+            scenario_yaml=run.scenario_yaml(),
+            parameters={"scenario": run.resolved},
+            diagnostics={},
+            computed_utc=store._utc_now(),
+            bearing_version=versions,
+        )
         store.write_part(path, record, signals)
         if (i + 1) % 100 == 0:
             print(f"  synthesised {i + 1}/{len(plan.runs)} runs", flush=True)
@@ -112,12 +134,18 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=1000)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--duration", type=float, default=DURATION_S, help="seconds per run")
-    ap.add_argument("--workdir", type=Path, default=None,
-                    help="directory for the dataset (default: a temporary one, removed)")
+    ap.add_argument(
+        "--workdir",
+        type=Path,
+        default=None,
+        help="directory for the dataset (default: a temporary one, removed)",
+    )
     ap.add_argument("--keep", action="store_true", help="keep the dataset")
-    ap.add_argument("--reuse", action="store_true",
-                    help="reuse <workdir>/bench.h5 if it holds --runs runs (features are"
-                         " recomputed)")
+    ap.add_argument(
+        "--reuse",
+        action="store_true",
+        help="reuse <workdir>/bench.h5 if it holds --runs runs (features are recomputed)",
+    )
     args = ap.parse_args()
 
     work = args.workdir or Path(tempfile.mkdtemp(prefix="bench_features_"))
@@ -129,15 +157,16 @@ def main() -> None:
         reuse = len(runs) == args.runs
     if path.exists() and not reuse:
         path.unlink()
-    print(f"machine: {os.cpu_count()} CPU(s) visible; numpy {np.__version__};"
-          f" malloc tuned: {tune_malloc()} (as the command does)")
+    print(
+        f"machine: {os.cpu_count()} CPU(s) visible; numpy {np.__version__};"
+        f" malloc tuned: {tune_malloc()} (as the command does)"
+    )
 
     # 1) one channel, one core
     rng = np.random.default_rng(0)
     n = int(round(args.duration * FS))
     x = synth_signal(rng, n, 4.084135 * 300, True)
-    faults = fault_frequencies_hz(300.0, {"ftf": 0.408, "bpfo": 4.084, "bpfi": 5.916,
-                                          "bsf": 2.638})
+    faults = fault_frequencies_hz(300.0, {"ftf": 0.408, "bpfo": 4.084, "bpfi": 5.916, "bsf": 2.638})
     config = FeatureConfig()
     channel_features(x, FS, 300.0, faults, config)  # warm caches
     reps = 10
@@ -145,8 +174,10 @@ def main() -> None:
     for _ in range(reps):
         n_feats = len(channel_features(x, FS, 300.0, faults, config))
     per_channel = (time.perf_counter() - t0) / reps
-    print(f"channel_features: {1e3 * per_channel:.1f} ms per {args.duration:g} s channel"
-          f" ({n_feats} features), one core")
+    print(
+        f"channel_features: {1e3 * per_channel:.1f} ms per {args.duration:g} s channel"
+        f" ({n_feats} features), one core"
+    )
 
     # 2) the dataset
     if not reuse:
@@ -173,30 +204,41 @@ def main() -> None:
     sample = runs_table.head(min(50, n_runs))
     c0 = time.process_time()
     for _, row in sample.iterrows():
-        run_features(path, row["recording_id"], float(row["speed_rpm"]),
-                     {k: float(row[k]) for k in ("ftf", "bpfo", "bpfi", "bsf")}, config)
+        run_features(
+            path,
+            row["recording_id"],
+            float(row["speed_rpm"]),
+            {k: float(row[k]) for k in ("ftf", "bpfo", "bpfi", "bsf")},
+            config,
+        )
     cpu_per_run = (time.process_time() - c0) / len(sample)
     dedicated_1000 = 1000 * cpu_per_run / args.jobs
-    print(f"one process: {1e3 * cpu_per_run:.0f} ms CPU per run ({len(CHANNELS)} channels,"
-          f" read included) -> {dedicated_1000:.0f} s for 1,000 runs on {args.jobs}"
-          f" dedicated cores")
+    print(
+        f"one process: {1e3 * cpu_per_run:.0f} ms CPU per run ({len(CHANNELS)} channels,"
+        f" read included) -> {dedicated_1000:.0f} s for 1,000 runs on {args.jobs}"
+        f" dedicated cores"
+    )
     rate = n_runs / wall
     per_1000 = 1000 / rate
     note = "measured" if n_runs >= 1000 else f"extrapolated from {n_runs} runs"
-    print(f"extract_dataset: {n_runs} runs in {wall:.1f} s on {args.jobs} worker(s)"
-          f" ({rate:.1f} runs/s), {len(result.feature_columns)} columns; re-run (all"
-          f" current) {rerun:.1f} s")
+    print(
+        f"extract_dataset: {n_runs} runs in {wall:.1f} s on {args.jobs} worker(s)"
+        f" ({rate:.1f} runs/s), {len(result.feature_columns)} columns; re-run (all"
+        f" current) {rerun:.1f} s"
+    )
     if not args.keep and args.workdir is None:
         path.unlink()
         work.rmdir()
-    print(f"RESULT runs={n_runs} duration_s={args.duration:g} fs_hz={FS:g}"
-          f" channels={len(CHANNELS)} workers={args.jobs} cpus={os.cpu_count()}"
-          f" wall_s={wall:.1f} runs_per_s={rate:.2f} wall_1000_runs_s={per_1000:.1f} ({note})"
-          f" target_s=120 pass={'yes' if per_1000 < 120 else 'no'}"
-          f" channel_ms={1e3 * per_channel:.1f} rerun_s={rerun:.1f}"
-          f" loadavg_1min={load_before:.1f}->{load_after:.1f}"
-          f" cpu_per_run_ms={1e3 * cpu_per_run:.0f}"
-          f" dedicated_cores_1000_runs_s={dedicated_1000:.0f}")
+    print(
+        f"RESULT runs={n_runs} duration_s={args.duration:g} fs_hz={FS:g}"
+        f" channels={len(CHANNELS)} workers={args.jobs} cpus={os.cpu_count()}"
+        f" wall_s={wall:.1f} runs_per_s={rate:.2f} wall_1000_runs_s={per_1000:.1f} ({note})"
+        f" target_s=120 pass={'yes' if per_1000 < 120 else 'no'}"
+        f" channel_ms={1e3 * per_channel:.1f} rerun_s={rerun:.1f}"
+        f" loadavg_1min={load_before:.1f}->{load_after:.1f}"
+        f" cpu_per_run_ms={1e3 * cpu_per_run:.0f}"
+        f" dedicated_cores_1000_runs_s={dedicated_1000:.0f}"
+    )
 
 
 if __name__ == "__main__":

@@ -75,8 +75,12 @@ def sweep(tmp: Path, name: str, runs: int, duration: float, fs: float, jobs: int
     cfg = tmp / f"{name}.yaml"
     cfg.write_text(CONFIG.format(runs=runs, duration=duration, fs=fs))
     out = tmp / f"{name}.h5"
-    proc = subprocess.run([sys.executable, "-c", CHILD, str(cfg), str(out), str(jobs)],
-                          capture_output=True, text=True, check=True)
+    proc = subprocess.run(
+        [sys.executable, "-c", CHILD, str(cfg), str(out), str(jobs)],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     result = json.loads(proc.stdout.strip().splitlines()[-1])
     out.unlink()
     return result
@@ -88,14 +92,17 @@ def main() -> None:
     ap.add_argument("--duration", type=float, default=1.0, help="seconds per run")
     ap.add_argument("--fs", type=float, default=100_000.0, help="sample rate, Hz")
     ap.add_argument("--jobs", type=int, default=2, help="workers of the RSS sweep")
-    ap.add_argument("--throughput-runs", type=int, default=24,
-                    help="runs of each throughput sweep (0: skip)")
+    ap.add_argument(
+        "--throughput-runs", type=int, default=24, help="runs of each throughput sweep (0: skip)"
+    )
     ap.add_argument("--skip-rss", action="store_true", help="only the throughput part")
     ap.add_argument("--tmp", default=None, help="directory for the outputs")
     args = ap.parse_args()
 
-    machine = (f"{platform.machine()} {os.cpu_count()} cpu(s) {platform.processor() or ''}"
-               f" python {platform.python_version()}").strip()
+    machine = (
+        f"{platform.machine()} {os.cpu_count()} cpu(s) {platform.processor() or ''}"
+        f" python {platform.python_version()}"
+    ).strip()
     print(f"machine: {machine}", flush=True)
     with tempfile.TemporaryDirectory(dir=args.tmp) as d:
         tmp = Path(d)
@@ -105,13 +112,17 @@ def main() -> None:
         if not args.skip_rss:
             t0 = time.perf_counter()
             r = sweep(tmp, "rss", args.runs, args.duration, args.fs, args.jobs)
-            print(f"rss sweep: {r['runs']} runs x {args.duration:g} s at {args.fs:g} Hz on"
-                  f" {args.jobs} workers: {time.perf_counter() - t0:.1f} s,"
-                  f" {r['bytes'] / 1e6:.0f} MB file, parent peak RSS {r['rss_mb']:.0f} MB",
-                  flush=True)
-            parts.append(f"peak_rss_mb={r['rss_mb']:.0f} (runs={args.runs},"
-                         f" duration_s={args.duration:g}, fs={args.fs:g}, jobs={args.jobs},"
-                         f" target<300)")
+            print(
+                f"rss sweep: {r['runs']} runs x {args.duration:g} s at {args.fs:g} Hz on"
+                f" {args.jobs} workers: {time.perf_counter() - t0:.1f} s,"
+                f" {r['bytes'] / 1e6:.0f} MB file, parent peak RSS {r['rss_mb']:.0f} MB",
+                flush=True,
+            )
+            parts.append(
+                f"peak_rss_mb={r['rss_mb']:.0f} (runs={args.runs},"
+                f" duration_s={args.duration:g}, fs={args.fs:g}, jobs={args.jobs},"
+                f" target<300)"
+            )
         if args.throughput_runs:
             n = args.throughput_runs
             one = sweep(tmp, "j1", n, args.duration, args.fs, 1)
@@ -120,9 +131,11 @@ def main() -> None:
             print(f"2 workers: {n} runs in {two['wall_s']:.1f} s", flush=True)
             ratio = one["wall_s"] / two["wall_s"]
             steady = two["steady_runs_per_s"] / max(one["steady_runs_per_s"], 1e-12)
-            parts.append(f"throughput_1w={n / one['wall_s']:.3f} runs/s"
-                         f" throughput_2w={n / two['wall_s']:.3f} runs/s ratio={ratio:.2f}"
-                         f" steady_state_ratio={steady:.2f} (runs={n}, target>=1.8)")
+            parts.append(
+                f"throughput_1w={n / one['wall_s']:.3f} runs/s"
+                f" throughput_2w={n / two['wall_s']:.3f} runs/s ratio={ratio:.2f}"
+                f" steady_state_ratio={steady:.2f} (runs={n}, target>=1.8)"
+            )
     print("RESULT " + " ".join(parts) + f" machine='{machine}'")
 
 

@@ -38,22 +38,31 @@ def snapshot(directory):
     for root, dirs, files in os.walk(directory):
         for name in files + dirs:
             p = os.path.join(root, name)
-            out[p] = hashlib.sha256(open(p, "rb").read()).hexdigest() if os.path.isfile(p) \
-                else "dir"
+            out[p] = (
+                hashlib.sha256(open(p, "rb").read()).hexdigest() if os.path.isfile(p) else "dir"
+            )
     return out
 
 
 BAD_CONFIGS = {
     "malformed": (GOOD.replace("seed: 1", "seed: [1"), ["cfg.yaml:", "malformed YAML"]),
     "unknown key": (GOOD.replace("seed: 1", "seed: 1\nsede: 2"), ["sede", "unknown key"]),
-    "wrong type": (GOOD.replace("radial_load_n: 100", "radial_load_n: heavy"),
-                   ["operating.radial_load_n", "valid number"]),
-    "out of range": (GOOD.replace("[80, 120]", "[80, 4000]"),
-                     ["sweep.grid.operating.shaft_speed_hz = 4000", "3000 Hz"]),
-    "range field": (GOOD.replace("duration_s: 0.01", "duration_s: 200"),
-                    ["simulation.duration_s", "less than or equal to 100"]),
-    "missing path": (GOOD.replace("operating.shaft_speed_hz:", "operating.speed_hz:"),
-                     ["operating.speed_hz", "does not exist", "shaft_speed_hz"]),
+    "wrong type": (
+        GOOD.replace("radial_load_n: 100", "radial_load_n: heavy"),
+        ["operating.radial_load_n", "valid number"],
+    ),
+    "out of range": (
+        GOOD.replace("[80, 120]", "[80, 4000]"),
+        ["sweep.grid.operating.shaft_speed_hz = 4000", "3000 Hz"],
+    ),
+    "range field": (
+        GOOD.replace("duration_s: 0.01", "duration_s: 200"),
+        ["simulation.duration_s", "less than or equal to 100"],
+    ),
+    "missing path": (
+        GOOD.replace("operating.shaft_speed_hz:", "operating.speed_hz:"),
+        ["operating.speed_hz", "does not exist", "shaft_speed_hz"],
+    ),
     "empty grid": (GOOD.replace("[80, 120]", "[]"), ["empty", "no runs"]),
     "bad sweep key": (GOOD.replace("  grid:", "  grids:"), ["sweep.grids", "unknown key"]),
 }
@@ -65,8 +74,11 @@ def test_bad_config_exits_2_and_creates_nothing(tmp_path, case):
     cfg = tmp_path / "cfg.yaml"
     cfg.write_text(text)
     before = snapshot(tmp_path)
-    for command in (["sweep", cfg, "-o", tmp_path / "out.h5"], ["validate", cfg],
-                    ["sweep", cfg, "--dry-run"]):
+    for command in (
+        ["sweep", cfg, "-o", tmp_path / "out.h5"],
+        ["validate", cfg],
+        ["sweep", cfg, "--dry-run"],
+    ):
         result = invoke(*command)
         assert result.exit_code == 2, (command, result.output)
         assert "Traceback" not in result.output
@@ -98,8 +110,9 @@ def output_cases(tmp_path):
     }
 
 
-@pytest.mark.parametrize("case", ["missing dir", "parent is a file", "not hdf5",
-                                  "foreign hdf5", "directory"])
+@pytest.mark.parametrize(
+    "case", ["missing dir", "parent is a file", "not hdf5", "foreign hdf5", "directory"]
+)
 def test_bad_output_exits_2_and_touches_nothing(tmp_path, case):
     cfg = tmp_path / "cfg.yaml"
     cfg.write_text(GOOD)
@@ -155,8 +168,14 @@ def test_sweep_then_info(tmp_path):
     assert "[2/2] run" in result.output and "wrote" in result.output
     result = invoke("info", out)
     assert result.exit_code == 0, result.output
-    for part in ("cli test", "2 done", "normal @ none: 2", "operating.shaft_speed_hz",
-                 "outer_ring.accel_x", "numpy"):
+    for part in (
+        "cli test",
+        "2 done",
+        "normal @ none: 2",
+        "operating.shaft_speed_hz",
+        "outer_ring.accel_x",
+        "numpy",
+    ):
         assert part in result.output, result.output
     result = invoke("info", tmp_path / "cfg.yaml")
     assert result.exit_code == 2 and "not a dataset written by bearing" in result.output

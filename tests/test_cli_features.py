@@ -70,9 +70,15 @@ def test_features_end_to_end(dataset, tmp_path):
     assert len(table) == 4
     runs, _ = store.load(data)
     assert set(runs.columns) <= set(table.columns)  # labels, operating point, swept values
-    for col in ("recording_id", "fault_type", "speed_rpm", "name",
-                "outer_ring.accel_x:kurtosis", "outer_ring.accel_y:env_bpfo_h1",
-                "outer_ring.accel_x:norm_p0.5_a1"):
+    for col in (
+        "recording_id",
+        "fault_type",
+        "speed_rpm",
+        "name",
+        "outer_ring.accel_x:kurtosis",
+        "outer_ring.accel_y:env_bpfo_h1",
+        "outer_ring.accel_x:norm_p0.5_a1",
+    ):
         assert col in table.columns, col
     assert sorted(table["fault_type"]) == ["normal", "normal", "outer", "outer"]
     n_features = len([c for c in table.columns if c.startswith("outer_ring.accel_x:")])
@@ -110,8 +116,9 @@ def test_stored_features_match_the_signal_functions(dataset, tmp_path):
     rid = row["recording_id"]
     shaft = row["speed_rpm"] / 60
     orders = kinematic_frequencies(lookup_bearing("6003"), 1.0).orders
-    expected = channel_features(signals[rid, "outer_ring.accel_y"], row["fs"], shaft,
-                                fault_frequencies_hz(shaft, orders))
+    expected = channel_features(
+        signals[rid, "outer_ring.accel_y"], row["fs"], shaft, fault_frequencies_hz(shaft, orders)
+    )
     signals.close()
     got = stored.values.loc[rid]
     table_row = result.table.set_index("recording_id").loc[rid]
@@ -125,8 +132,7 @@ def test_rank_on_dataset_and_injected_table(dataset, tmp_path):
     """--rank on the dataset prints the ranking; on a table where a feature was injected
     that separates a label (and every real feature is noise to it), that feature is first."""
     data = fresh_copy(dataset, tmp_path)
-    r = invoke("features", data, "-o", tmp_path / "f.parquet", "--rank", "--top", "5",
-               "--no-store")
+    r = invoke("features", data, "-o", tmp_path / "f.parquet", "--rank", "--top", "5", "--no-store")
     assert r.exit_code == 0, r.output
     assert "Fisher" in r.stdout and "mutual_info_bits" in r.stdout
     with h5py.File(data, "r") as f:
@@ -136,11 +142,21 @@ def test_rank_on_dataset_and_injected_table(dataset, tmp_path):
     big = pd.concat([table] * 10, ignore_index=True)
     big["group"] = np.array(["a", "b"])[rng.integers(0, 2, len(big))]
     big["outer_ring.accel_x:injected"] = (big["group"] == "b") + 0.05 * rng.standard_normal(
-        len(big))
+        len(big)
+    )
     big.to_parquet(tmp_path / "injected.parquet")
     for by in ("fisher", "mi"):
-        r = invoke("features", tmp_path / "injected.parquet", "--rank", "--label", "group",
-                   "--by", by, "--top", "3")
+        r = invoke(
+            "features",
+            tmp_path / "injected.parquet",
+            "--rank",
+            "--label",
+            "group",
+            "--by",
+            by,
+            "--top",
+            "3",
+        )
         assert r.exit_code == 0, r.output
         first = r.stdout.splitlines()[2].split()
         assert first[:2] == ["1", "outer_ring.accel_x:injected"], r.stdout
@@ -156,8 +172,18 @@ def test_plot_run(dataset, tmp_path):
         r = invoke("plot", dataset, "--run", rid[:8], "-o", out, "--kind", kind)
         assert r.exit_code == 0, r.output
         assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    r = invoke("plot", dataset, "--run", rid, "-o", tmp_path / "y.svg", "--channel",
-               "outer_ring.accel_y", "--band", "10000:20000")
+    r = invoke(
+        "plot",
+        dataset,
+        "--run",
+        rid,
+        "-o",
+        tmp_path / "y.svg",
+        "--channel",
+        "outer_ring.accel_y",
+        "--band",
+        "10000:20000",
+    )
     assert r.exit_code == 0, r.output
     assert (tmp_path / "y.svg").stat().st_size > 10_000
 
@@ -175,10 +201,16 @@ def foreign(tmp_path):
 @pytest.mark.parametrize("command", ["features", "plot"])
 def test_bad_dataset_files_exit_2(command, foreign, tmp_path):
     text, other = foreign
-    extra = ["--run", "abcd", "-o", tmp_path / "f.png"] if command == "plot" else [
-        "-o", tmp_path / "f.parquet"]
-    for path, message in ((text, "not an HDF5 file"), (other, "did not write"),
-                          (tmp_path / "missing.h5", "no such file")):
+    extra = (
+        ["--run", "abcd", "-o", tmp_path / "f.png"]
+        if command == "plot"
+        else ["-o", tmp_path / "f.parquet"]
+    )
+    for path, message in (
+        (text, "not an HDF5 file"),
+        (other, "did not write"),
+        (tmp_path / "missing.h5", "no such file"),
+    ):
         r = invoke(command, path, *extra)
         assert r.exit_code == 2, r.output
         assert message in r.stderr and r.stderr.startswith("error: ")
@@ -191,16 +223,29 @@ def test_bad_arguments_exit_2(dataset, tmp_path):
         (["plot", data, "--run", "ffffffffffffffff", "-o", tmp_path / "f.png"], "no run"),
         (["plot", data, "--run", "ffff", "-o", tmp_path / "nodir" / "f.png"], "does not exist"),
         (["plot", data, "--run", "ffff", "-o", tmp_path / "f.jpg"], "unknown output format"),
-        (["plot", data, "--run", "ffff", "-o", tmp_path / "f.png", "--kind", "bogus"],
-         "unknown --kind"),
+        (
+            ["plot", data, "--run", "ffff", "-o", tmp_path / "f.png", "--kind", "bogus"],
+            "unknown --kind",
+        ),
         (["features", data, "-o", tmp_path / "nodir" / "f.parquet"], "does not exist"),
         (["features", data, "-o", tmp_path], "is a directory"),
         (["features", data, "-o", tmp_path / "f.txt"], "unknown output format"),
         (["features", data, "--orders", "1,x"], "comma-separated"),
         (["features", data, "--band", "9000"], "LOW:HIGH"),
         (["features", data, "--band", "60000:70000", "--no-store"], "Nyquist"),
-        (["features", data, "--rank", "--label", "nope", "--no-store", "-o",
-          tmp_path / "f.parquet"], "no label column"),
+        (
+            [
+                "features",
+                data,
+                "--rank",
+                "--label",
+                "nope",
+                "--no-store",
+                "-o",
+                tmp_path / "f.parquet",
+            ],
+            "no label column",
+        ),
         (["features", tmp_path / "t.parquet"], "only read with --rank"),
     ]
     for args, message in cases:

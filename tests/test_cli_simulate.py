@@ -16,8 +16,12 @@ runner = CliRunner()
 
 SHORT = {
     "bearing": "6003",
-    "operating": {"shaft_speed_hz": 530, "radial_load_n": 100, "unbalance_n": 20,
-                  "gravity": {"enabled": False}},
+    "operating": {
+        "shaft_speed_hz": 530,
+        "radial_load_n": 100,
+        "unbalance_n": 20,
+        "gravity": {"enabled": False},
+    },
     "simulation": {"duration_s": 0.01, "warmup_s": 0.005},
     "seed": 3,
 }
@@ -36,9 +40,18 @@ def test_simulate_shipped_config_end_to_end(tmp_path):
 
     out = tmp_path / "out.h5"
     proc = subprocess.run(
-        [sys.executable, "-m", "bearing_cli", "simulate",
-         str(ROOT / "configs" / "paper_6003_healthy.yaml"), "-o", str(out)],
-        capture_output=True, text=True, timeout=600,
+        [
+            sys.executable,
+            "-m",
+            "bearing_cli",
+            "simulate",
+            str(ROOT / "configs" / "paper_6003_healthy.yaml"),
+            "-o",
+            str(out),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
     )
     assert proc.returncode == 0, proc.stderr
     assert "wrote" in proc.stdout
@@ -70,23 +83,44 @@ def test_simulate_is_reproducible(tmp_path):
     "text, expected",
     [
         ({**SHORT, "bearing": "6310"}, ["bearing.catalog", "6310", "6003", "6205-2RS"]),
-        ({**SHORT, "bearing": {"catalog": "6003", "ball_diameter_mm": 12}},
-         ["ball_diameter_mm", "do not fit"]),
+        (
+            {**SHORT, "bearing": {"catalog": "6003", "ball_diameter_mm": 12}},
+            ["ball_diameter_mm", "do not fit"],
+        ),
         ({**SHORT, "bearing": {"catalog": "6003", "width_mm": -3}}, ["width_mm", "> 0"]),
-        ({**SHORT, "bearing": {"catalog": "6003", "clearance_um": -20}},
-         ["clearance_um", "interference"]),
-        ({**SHORT, "operating": {**SHORT["operating"], "shaft_speed_hz": -5}},
-         ["operating.shaft_speed_hz", "greater than 0"]),
+        (
+            {**SHORT, "bearing": {"catalog": "6003", "clearance_um": -20}},
+            ["clearance_um", "interference"],
+        ),
+        (
+            {**SHORT, "operating": {**SHORT["operating"], "shaft_speed_hz": -5}},
+            ["operating.shaft_speed_hz", "greater than 0"],
+        ),
         ({**SHORT, "operatin": {}}, ["operatin", "unknown key"]),
-        ({**SHORT, "sensor": {"channels": ["outer_ring.accel_z"]}},
-         ["sensor.channels", "outer_ring.accel_z", "allowed"]),
-        ("bearing: 6003\noperating: {shaft_speed_hz: 530\nsimulation: {}\n",
-         ["scenario.yaml:3:", "malformed YAML"]),
-        ({**SHORT, "operating": {**SHORT["operating"], "radial_load_n": 5e4}},
-         ["operating", "radial 50000 N", "elastic range"]),
+        (
+            {**SHORT, "sensor": {"channels": ["outer_ring.accel_z"]}},
+            ["sensor.channels", "outer_ring.accel_z", "allowed"],
+        ),
+        (
+            "bearing: 6003\noperating: {shaft_speed_hz: 530\nsimulation: {}\n",
+            ["scenario.yaml:3:", "malformed YAML"],
+        ),
+        (
+            {**SHORT, "operating": {**SHORT["operating"], "radial_load_n": 5e4}},
+            ["operating", "radial 50000 N", "elastic range"],
+        ),
     ],
-    ids=["unknown-bearing", "balls-do-not-fit", "negative-size", "interference",
-         "negative-speed", "unknown-key", "unknown-channel", "malformed-yaml", "overload"],
+    ids=[
+        "unknown-bearing",
+        "balls-do-not-fit",
+        "negative-size",
+        "interference",
+        "negative-speed",
+        "unknown-key",
+        "unknown-channel",
+        "malformed-yaml",
+        "overload",
+    ],
 )
 def test_bad_input_exit_2_nothing_written(tmp_path, text, expected):
     """Bad input: one clear message naming the field, the value and what is allowed; exit

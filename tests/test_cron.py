@@ -37,13 +37,13 @@ sweep:
 
 
 def config(speeds, duration=0.01, extra=""):
-    return (BASE.replace("SPEEDS", str(list(speeds))).replace("DURATION", str(duration))
-            + extra)
+    return BASE.replace("SPEEDS", str(list(speeds))).replace("DURATION", str(duration)) + extra
 
 
 def sweep_in_process(cfg: Path, out: Path, *args):
-    result = CliRunner().invoke(app, ["sweep", str(cfg), "-o", str(out), "-j", "1",
-                                      "--no-progress", *args])
+    result = CliRunner().invoke(
+        app, ["sweep", str(cfg), "-o", str(out), "-j", "1", "--no-progress", *args]
+    )
     return result
 
 
@@ -171,8 +171,11 @@ def test_sigkill_at_any_moment_then_resume(tmp_path):
     ]
     killed = 0
     for what, predicate in moments:
-        proc = subprocess.Popen(bearing("sweep", cfg, "-o", out, "-j", "2"),
-                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        proc = subprocess.Popen(
+            bearing("sweep", cfg, "-o", out, "-j", "2"),
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+        )
         if what == "during start-up":
             time.sleep(0.3)
             reached = proc.poll() is None
@@ -192,8 +195,9 @@ def test_sigkill_at_any_moment_then_resume(tmp_path):
         else:
             _check_after_kill(out, first)
     assert killed >= 2
-    result = subprocess.run(bearing("sweep", cfg, "-o", out, "-j", "2"), capture_output=True,
-                            text=True, timeout=300)
+    result = subprocess.run(
+        bearing("sweep", cfg, "-o", out, "-j", "2"), capture_output=True, text=True, timeout=300
+    )
     assert result.returncode == 0, result.stderr
     assert_same_dataset(out, clean)
     assert not parts.exists() and not list(work.glob("out.h5.tmp-*"))
@@ -202,13 +206,18 @@ def test_sigkill_at_any_moment_then_resume(tmp_path):
 def test_second_invocation_fails_at_once(tmp_path):
     cfg, out = tmp_path / "cfg.yaml", tmp_path / "out.h5"
     cfg.write_text(config([60, 70, 80, 90, 100, 110, 120, 130], duration=0.1))
-    first = subprocess.Popen(bearing("sweep", cfg, "-o", out, "-j", "1"),
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    first = subprocess.Popen(
+        bearing("sweep", cfg, "-o", out, "-j", "1"),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     lock = store.lock_path(out)
     _wait(lambda: lock.exists() and "pid" in lock.read_text(), first)
     started = time.monotonic()
-    second = subprocess.run(bearing("sweep", cfg, "-o", out, "-j", "1"), capture_output=True,
-                            text=True, timeout=60)
+    second = subprocess.run(
+        bearing("sweep", cfg, "-o", out, "-j", "1"), capture_output=True, text=True, timeout=60
+    )
     assert second.returncode == 2
     assert "another bearing process is writing this dataset" in second.stderr
     assert f"pid {first.pid}" in second.stderr
@@ -222,10 +231,16 @@ def test_second_invocation_fails_at_once(tmp_path):
 def test_failed_run_is_recorded_and_the_sweep_goes_on(tmp_path, jobs):
     cfg, out = tmp_path / "cfg.yaml", tmp_path / "out.h5"
     # a huge contact damping makes the integration stiff: it hits the step limit
-    cfg.write_text(config([100], duration=0.002, extra=(
-        "  zip:\n    - {structure.contact.damping_s_per_m: [0.2, 1.0e+5]}\n")))
-    result = CliRunner().invoke(app, ["sweep", str(cfg), "-o", str(out), "-j", jobs,
-                                      "--no-progress"])
+    cfg.write_text(
+        config(
+            [100],
+            duration=0.002,
+            extra=("  zip:\n    - {structure.contact.damping_s_per_m: [0.2, 1.0e+5]}\n"),
+        )
+    )
+    result = CliRunner().invoke(
+        app, ["sweep", str(cfg), "-o", str(out), "-j", jobs, "--no-progress"]
+    )
     assert result.exit_code == 1, result.output
     assert "1 of 2 run(s) failed" in result.output and "diverged" in result.output
     runs = store.load(out).runs.set_index("structure__contact__damping_s_per_m")
@@ -248,11 +263,17 @@ def test_crontab_line_exit_codes(tmp_path):
     """The README's crontab line: exit 0 when done, 2 for a bad config."""
     cfg, out = tmp_path / "cfg.yaml", tmp_path / "out.h5"
     cfg.write_text(config([80]))
-    ok = subprocess.run(bearing("sweep", cfg, "-o", out), capture_output=True, text=True,
-                        timeout=300, env={**os.environ, "TERM": "dumb"})
+    ok = subprocess.run(
+        bearing("sweep", cfg, "-o", out),
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env={**os.environ, "TERM": "dumb"},
+    )
     assert ok.returncode == 0, ok.stderr
     assert "[1/1] run" in ok.stdout  # plain log lines, not a progress bar
     cfg.write_text(config([80]).replace("seed: 5", "seed: -1"))
-    bad = subprocess.run(bearing("sweep", cfg, "-o", out), capture_output=True, text=True,
-                         timeout=300)
+    bad = subprocess.run(
+        bearing("sweep", cfg, "-o", out), capture_output=True, text=True, timeout=300
+    )
     assert bad.returncode == 2 and "seed" in bad.stderr

@@ -17,8 +17,10 @@ def test_cage_speed_comes_from_traction():
     slip), lagging it slightly (the cage drag and the unloaded balls brake it)."""
     r = simulate(make_scenario(operating={"radial_load_n": 500.0}))
     d = r.diagnostics
-    print(f"cage {d.mean_cage_speed_hz:.3f} Hz, FTF {d.kinematic_cage_speed_hz:.3f} Hz,"
-          f" slip {100 * d.cage_slip:.3f} %")
+    print(
+        f"cage {d.mean_cage_speed_hz:.3f} Hz, FTF {d.kinematic_cage_speed_hz:.3f} Hz,"
+        f" slip {100 * d.cage_slip:.3f} %"
+    )
     assert abs(d.cage_slip) < 0.02
     assert d.cage_slip > 0
 
@@ -44,8 +46,10 @@ def test_varying_compliance_line_at_ball_pass(compliance_runs):
         bpfo = 10 * r.diagnostics.mean_cage_speed_hz
         amp, freq = line_amplitude(x, FS, bpfo, search_hz=30)
         floor = noise_floor(x, FS, bpfo, 400)
-        print(f"{load:.0f} N: line {amp:.3g} m/s^2 at {freq:.1f} Hz (Z f_c = {bpfo:.1f}),"
-              f" floor {floor:.3g}")
+        print(
+            f"{load:.0f} N: line {amp:.3g} m/s^2 at {freq:.1f} Hz (Z f_c = {bpfo:.1f}),"
+            f" floor {floor:.3g}"
+        )
         assert abs(freq - bpfo) <= 10.0
         assert 20 * math.log10(amp / floor) > 20
         levels[load] = amp
@@ -98,8 +102,10 @@ def _linear_two_dof_accel(model, direction, force, omega):
     m_i, m_o = p.mass[axis], p.mass[3 + axis]
     k_s, k_h = p.support_stiffness[axis], p.support_stiffness[3 + axis]
     c_h = p.support_damping[3 + axis]
-    a = np.array([[k_s + k_b - m_i * omega**2, -k_b],
-                  [-k_b, k_b + k_h + 1j * omega * c_h - m_o * omega**2]], dtype=complex)
+    a = np.array(
+        [[k_s + k_b - m_i * omega**2, -k_b], [-k_b, k_b + k_h + 1j * omega * c_h - m_o * omega**2]],
+        dtype=complex,
+    )
     x = np.linalg.solve(a, np.array([force, 0.0], dtype=complex))
     return omega**2 * abs(x[1]), k_b
 
@@ -117,11 +123,15 @@ def _problem(model):
     cage_w = model.shaft_speed_rad_s * g.inner_race_radius_m / (2 * r_orbit)
     return StaticProblem(
         ball_angles_rad=psi0 + 2 * np.pi * np.arange(z) / z,
-        ball_radius_m=g.ball_radius_m, inner_race_radius_m=g.inner_race_radius_m,
+        ball_radius_m=g.ball_radius_m,
+        inner_race_radius_m=g.inner_race_radius_m,
         outer_race_radius_m=g.outer_race_radius_m,
-        inner_hertz_n_m15=model.inner_hertz_n_m15, outer_hertz_n_m15=model.outer_hertz_n_m15,
+        inner_hertz_n_m15=model.inner_hertz_n_m15,
+        outer_hertz_n_m15=model.outer_hertz_n_m15,
         centrifugal_n=model.masses.ball.mass_kg * r_orbit * cage_w**2,
-        ball_weight_n=np.zeros(2), inner_force_n=load, outer_force_n=np.zeros(2),
+        ball_weight_n=np.zeros(2),
+        inner_force_n=load,
+        outer_force_n=np.zeros(2),
         inner_support_n_per_m=p.support_stiffness[0:2],
         outer_support_n_per_m=p.support_stiffness[3:5],
     )
@@ -136,15 +146,18 @@ def test_unbalance_line_matches_linear_model_and_scales():
     omega = 2 * np.pi * 530.0
     amps = {}
     for force in (10.0, 50.0):
-        sc = make_scenario(operating={"radial_load_n": 500.0, "unbalance_n": force},
-                           simulation={"duration_s": 0.1})
+        sc = make_scenario(
+            operating={"radial_load_n": 500.0, "unbalance_n": force}, simulation={"duration_s": 0.1}
+        )
         r = simulate(sc)
         model = build_model(sc)
         for axis, vec in (("x", np.array([1.0, 0.0])), ("y", np.array([0.0, 1.0]))):
             amp, _ = line_amplitude(r.signals[f"outer_ring.accel_{axis}"], FS, 530.0)
             predicted, k_b = _linear_two_dof_accel(model, vec, force, omega)
-            print(f"F {force:.0f} N, {axis}: 1x {amp:.4g} m/s^2, 2-DOF {predicted:.4g}"
-                  f" (k_b {k_b:.3g} N/m)")
+            print(
+                f"F {force:.0f} N, {axis}: 1x {amp:.4g} m/s^2, 2-DOF {predicted:.4g}"
+                f" (k_b {k_b:.3g} N/m)"
+            )
             assert amp == pytest.approx(predicted, rel=0.05)
             amps[(force, axis)] = amp
     for axis in ("x", "y"):

@@ -22,46 +22,116 @@ G = lookup_bearing("6003")
 def _scenario(faults, **operating):
     op = {"shaft_speed_hz": 530, "radial_load_n": 100, "gravity": {"enabled": False}}
     op.update(operating)
-    return scenario_from_dict({"bearing": "6003", "operating": op, "faults": faults,
-                               "simulation": {"duration_s": 0.01}})
+    return scenario_from_dict(
+        {"bearing": "6003", "operating": op, "faults": faults, "simulation": {"duration_s": 0.01}}
+    )
 
 
 # --- schema -----------------------------------------------------------------------------
 def test_every_kind_parses_with_units_in_field_names():
-    sc = _scenario([
-        {"kind": "local_defect", "surface": "outer_race", "position_deg": 270, "width_mm": 1.0,
-         "depth_um": 20, "edge_radius_mm": 0.01, "n_edge_elements": 1},
-        {"kind": "local_defect", "surface": "ball", "ball_index": 3, "width_mm": 0.5},
-        {"kind": "waviness", "surface": "inner_race", "amplitude_um": 0.5, "order": 11},
-        {"kind": "roughness", "surface": "ball", "max_deviation_um": 0.2, "n_components": 10,
-         "order_min": 2, "order_max": 20},
-        {"kind": "stiffness_window", "surface": "outer_race", "window_deg": 5,
-         "stiffness_factor": 0.5},
-    ])
+    sc = _scenario(
+        [
+            {
+                "kind": "local_defect",
+                "surface": "outer_race",
+                "position_deg": 270,
+                "width_mm": 1.0,
+                "depth_um": 20,
+                "edge_radius_mm": 0.01,
+                "n_edge_elements": 1,
+            },
+            {"kind": "local_defect", "surface": "ball", "ball_index": 3, "width_mm": 0.5},
+            {"kind": "waviness", "surface": "inner_race", "amplitude_um": 0.5, "order": 11},
+            {
+                "kind": "roughness",
+                "surface": "ball",
+                "max_deviation_um": 0.2,
+                "n_components": 10,
+                "order_min": 2,
+                "order_max": 20,
+            },
+            {
+                "kind": "stiffness_window",
+                "surface": "outer_race",
+                "window_deg": 5,
+                "stiffness_factor": 0.5,
+            },
+        ]
+    )
     kinds = [type(f).__name__ for f in sc.faults]
     assert kinds == ["LocalDefect", "LocalDefect", "Waviness", "Roughness", "StiffnessWindow"]
 
 
-@pytest.mark.parametrize("entry, field", [
-    ({"kind": "local_defect", "surface": "outer_race", "width_mm": 1, "depth": 3}, "depth"),
-    ({"kind": "waviness", "surface": "outer_race", "amplitude_um": 1, "order": 2.5}, "order"),
-    ({"kind": "crack", "surface": "outer_race"}, "faults.0"),
-    ({"kind": "waviness", "surface": "cage", "amplitude_um": 1, "order": 3}, "surface"),
-    ({"kind": "local_defect", "surface": "outer_race", "width_mm": -1}, "width_mm"),
-    ({"kind": "waviness", "surface": "outer_race", "amplitude_um": 1, "order": 3,
-      "ball_index": 0}, "ball_index"),
-    ({"kind": "local_defect", "surface": "ball", "width_mm": 0.3}, "ball_index"),
-    ({"kind": "roughness", "surface": "outer_race", "max_deviation_um": 1, "order_min": 30,
-      "order_max": 20}, "order_min"),
-    ({"kind": "roughness", "surface": "outer_race", "max_deviation_um": 1, "n_components": 50,
-      "order_min": 2, "order_max": 20}, "n_components"),
-    ({"kind": "stiffness_window", "surface": "ball", "window_deg": 5,
-      "stiffness_factor": 0.5}, "surface"),
-    ({"kind": "stiffness_window", "surface": "inner_race", "window_deg": 5,
-      "stiffness_factor": 1.5}, "stiffness_factor"),
-    ({"kind": "local_defect", "surface": "outer_race", "width_mm": 1, "depth_um": 5,
-      "edge_radius_mm": 0.05}, "edge_radius_mm"),
-])
+@pytest.mark.parametrize(
+    "entry, field",
+    [
+        ({"kind": "local_defect", "surface": "outer_race", "width_mm": 1, "depth": 3}, "depth"),
+        ({"kind": "waviness", "surface": "outer_race", "amplitude_um": 1, "order": 2.5}, "order"),
+        ({"kind": "crack", "surface": "outer_race"}, "faults.0"),
+        ({"kind": "waviness", "surface": "cage", "amplitude_um": 1, "order": 3}, "surface"),
+        ({"kind": "local_defect", "surface": "outer_race", "width_mm": -1}, "width_mm"),
+        (
+            {
+                "kind": "waviness",
+                "surface": "outer_race",
+                "amplitude_um": 1,
+                "order": 3,
+                "ball_index": 0,
+            },
+            "ball_index",
+        ),
+        ({"kind": "local_defect", "surface": "ball", "width_mm": 0.3}, "ball_index"),
+        (
+            {
+                "kind": "roughness",
+                "surface": "outer_race",
+                "max_deviation_um": 1,
+                "order_min": 30,
+                "order_max": 20,
+            },
+            "order_min",
+        ),
+        (
+            {
+                "kind": "roughness",
+                "surface": "outer_race",
+                "max_deviation_um": 1,
+                "n_components": 50,
+                "order_min": 2,
+                "order_max": 20,
+            },
+            "n_components",
+        ),
+        (
+            {
+                "kind": "stiffness_window",
+                "surface": "ball",
+                "window_deg": 5,
+                "stiffness_factor": 0.5,
+            },
+            "surface",
+        ),
+        (
+            {
+                "kind": "stiffness_window",
+                "surface": "inner_race",
+                "window_deg": 5,
+                "stiffness_factor": 1.5,
+            },
+            "stiffness_factor",
+        ),
+        (
+            {
+                "kind": "local_defect",
+                "surface": "outer_race",
+                "width_mm": 1,
+                "depth_um": 5,
+                "edge_radius_mm": 0.05,
+            },
+            "edge_radius_mm",
+        ),
+    ],
+)
 def test_schema_errors_name_the_field(entry, field):
     with pytest.raises(ScenarioError) as exc:
         _scenario([entry])
@@ -69,24 +139,63 @@ def test_schema_errors_name_the_field(entry, field):
 
 
 # --- bad input that needs the geometry, the speed and the sample rate --------------------
-@pytest.mark.parametrize("entry, field, words", [
-    ({"kind": "local_defect", "surface": "outer_race", "width_mm": 200}, "width_mm",
-     "wider than the outer race"),
-    ({"kind": "local_defect", "surface": "inner_race", "width_mm": 6}, "width_mm",
-     "can bridge"),
-    ({"kind": "local_defect", "surface": "outer_race", "width_mm": 1, "depth_um": 100,
-     "edge_radius_mm": 0.01}, "depth_um", "never touches"),
-    ({"kind": "roughness", "surface": "outer_race", "max_deviation_um": 6}, "max_deviation_um",
-     "radial play"),
-    ({"kind": "waviness", "surface": "ball", "amplitude_um": 3, "order": 2}, "amplitude_um",
-     "radial play"),
-    ({"kind": "roughness", "surface": "outer_race", "max_deviation_um": 1, "order_max": 250},
-     "order_max", "Nyquist"),
-    ({"kind": "waviness", "surface": "ball", "amplitude_um": 0.1, "order": 40}, "order",
-     "Nyquist"),
-    ({"kind": "waviness", "surface": "ball", "ball_index": 10, "amplitude_um": 0.1,
-      "order": 2}, "ball_index", "balls 0..9"),
-])
+@pytest.mark.parametrize(
+    "entry, field, words",
+    [
+        (
+            {"kind": "local_defect", "surface": "outer_race", "width_mm": 200},
+            "width_mm",
+            "wider than the outer race",
+        ),
+        (
+            {"kind": "local_defect", "surface": "inner_race", "width_mm": 6},
+            "width_mm",
+            "can bridge",
+        ),
+        (
+            {
+                "kind": "local_defect",
+                "surface": "outer_race",
+                "width_mm": 1,
+                "depth_um": 100,
+                "edge_radius_mm": 0.01,
+            },
+            "depth_um",
+            "never touches",
+        ),
+        (
+            {"kind": "roughness", "surface": "outer_race", "max_deviation_um": 6},
+            "max_deviation_um",
+            "radial play",
+        ),
+        (
+            {"kind": "waviness", "surface": "ball", "amplitude_um": 3, "order": 2},
+            "amplitude_um",
+            "radial play",
+        ),
+        (
+            {"kind": "roughness", "surface": "outer_race", "max_deviation_um": 1, "order_max": 250},
+            "order_max",
+            "Nyquist",
+        ),
+        (
+            {"kind": "waviness", "surface": "ball", "amplitude_um": 0.1, "order": 40},
+            "order",
+            "Nyquist",
+        ),
+        (
+            {
+                "kind": "waviness",
+                "surface": "ball",
+                "ball_index": 10,
+                "amplitude_um": 0.1,
+                "order": 2,
+            },
+            "ball_index",
+            "balls 0..9",
+        ),
+    ],
+)
 def test_geometric_bad_input_names_the_field(entry, field, words):
     """Scenario validation (through ``check_faults``) and ``fault_arrays`` refuse
     what the model cannot represent, naming ``faults.<i>.<field>`` and saying why."""
@@ -104,31 +213,63 @@ def test_depth_limit_is_the_o9_drop():
     """A gap exactly as deep as O9's drop is accepted; 1 % deeper is refused, and the message
     quotes the drop (44.94 um for 1 mm on the outer race)."""
     drop = surfaces.race_gap_drop_m(G.outer_race_radius_m, G.ball_radius_m, 1e-3, "outer")
-    ok = _scenario([{"kind": "local_defect", "surface": "outer_race", "width_mm": 1,
-                     "depth_um": drop * 1e6, "edge_radius_mm": 0.01}])
+    ok = _scenario(
+        [
+            {
+                "kind": "local_defect",
+                "surface": "outer_race",
+                "width_mm": 1,
+                "depth_um": drop * 1e6,
+                "edge_radius_mm": 0.01,
+            }
+        ]
+    )
     F.check_faults(ok.faults, G)
     with pytest.raises(ValueError, match="44.94 um"):
-        _scenario([{"kind": "local_defect", "surface": "outer_race", "width_mm": 1,
-                    "depth_um": drop * 1.01e6, "edge_radius_mm": 0.01}])
+        _scenario(
+            [
+                {
+                    "kind": "local_defect",
+                    "surface": "outer_race",
+                    "width_mm": 1,
+                    "depth_um": drop * 1.01e6,
+                    "edge_radius_mm": 0.01,
+                }
+            ]
+        )
 
 
 def test_overlapping_gaps_are_refused():
     with pytest.raises(ValueError, match="faults.1.position_deg.*overlaps"):
-        _scenario([
-            {"kind": "local_defect", "surface": "outer_race", "position_deg": 270,
-             "width_mm": 1},
-            {"kind": "local_defect", "surface": "outer_race", "position_deg": 272,
-             "width_mm": 1},
-        ])
+        _scenario(
+            [
+                {
+                    "kind": "local_defect",
+                    "surface": "outer_race",
+                    "position_deg": 270,
+                    "width_mm": 1,
+                },
+                {
+                    "kind": "local_defect",
+                    "surface": "outer_race",
+                    "position_deg": 272,
+                    "width_mm": 1,
+                },
+            ]
+        )
 
 
 def test_clearance_budget_adds_both_races_and_twice_the_ball():
     """Pd/2 = 5 um for the catalogue 6003: 2 + 1 + 2 x 1 = 5 um fits, 2 + 1 + 2 x 1.1 does
     not."""
+
     def entries(ball):
-        return [{"kind": "roughness", "surface": "outer_race", "max_deviation_um": 2},
-                {"kind": "waviness", "surface": "inner_race", "amplitude_um": 1, "order": 9},
-                {"kind": "waviness", "surface": "ball", "amplitude_um": ball, "order": 2}]
+        return [
+            {"kind": "roughness", "surface": "outer_race", "max_deviation_um": 2},
+            {"kind": "waviness", "surface": "inner_race", "amplitude_um": 1, "order": 9},
+            {"kind": "waviness", "surface": "ball", "amplitude_um": ball, "order": 2},
+        ]
+
     F.check_faults(_scenario(entries(1.0)).faults, G)
     with pytest.raises(ValueError, match="radial play"):
         _scenario(entries(1.1))
@@ -138,8 +279,17 @@ def test_scenario_validation_refuses_geometric_bad_input():
     """Loading a scenario must already refuse a fault the model cannot represent, so the CLI
     exits with 2 before simulating: ``Scenario`` calls ``faults.check_faults``."""
     with pytest.raises(ScenarioError, match="faults.0.depth_um"):
-        _scenario([{"kind": "local_defect", "surface": "outer_race", "width_mm": 1,
-                    "depth_um": 100, "edge_radius_mm": 0.01}])
+        _scenario(
+            [
+                {
+                    "kind": "local_defect",
+                    "surface": "outer_race",
+                    "width_mm": 1,
+                    "depth_um": 100,
+                    "edge_radius_mm": 0.01,
+                }
+            ]
+        )
 
 
 # --- labels -----------------------------------------------------------------------------
@@ -147,12 +297,19 @@ def test_labels_follow_bearing_datasets_schema_2():
     healthy = F.scenario_label([], 0.0)
     assert healthy["fault_type"] == "normal" and healthy["fault_location"] == "none"
     assert healthy["fault_size_mm"] == 0.0
-    sc = _scenario([
-        {"kind": "roughness", "surface": "outer_race", "max_deviation_um": 1.3},
-        {"kind": "local_defect", "surface": "ball", "ball_index": 0, "width_mm": 0.4},
-        {"kind": "local_defect", "surface": "inner_race", "width_mm": 0.7, "depth_um": 10,
-         "edge_radius_mm": 0.005},
-    ])
+    sc = _scenario(
+        [
+            {"kind": "roughness", "surface": "outer_race", "max_deviation_um": 1.3},
+            {"kind": "local_defect", "surface": "ball", "ball_index": 0, "width_mm": 0.4},
+            {
+                "kind": "local_defect",
+                "surface": "inner_race",
+                "width_mm": 0.7,
+                "depth_um": 10,
+                "edge_radius_mm": 0.005,
+            },
+        ]
+    )
     lab = F.scenario_label(sc.faults, 100.0)
     assert lab["fault_type"] == "inner+outer+rolling_element+unbalance"
     assert lab["fault_location"] == "test_bearing+test_bearing+test_bearing+rig_shaft"
@@ -172,14 +329,20 @@ def test_labels_follow_bearing_datasets_schema_2():
 def test_zero_size_faults_are_healthy():
     """Zero width, zero depth, zero amplitude and a factor of 1 give the healthy arrays and
     the label ``normal``."""
-    sc = _scenario([
-        {"kind": "local_defect", "surface": "outer_race", "width_mm": 0},
-        {"kind": "local_defect", "surface": "inner_race", "width_mm": 1, "depth_um": 0},
-        {"kind": "waviness", "surface": "ball", "amplitude_um": 0, "order": 4},
-        {"kind": "roughness", "surface": "inner_race", "max_deviation_um": 0},
-        {"kind": "stiffness_window", "surface": "outer_race", "window_deg": 3,
-         "stiffness_factor": 1},
-    ])
+    sc = _scenario(
+        [
+            {"kind": "local_defect", "surface": "outer_race", "width_mm": 0},
+            {"kind": "local_defect", "surface": "inner_race", "width_mm": 1, "depth_um": 0},
+            {"kind": "waviness", "surface": "ball", "amplitude_um": 0, "order": 4},
+            {"kind": "roughness", "surface": "inner_race", "max_deviation_um": 0},
+            {
+                "kind": "stiffness_window",
+                "surface": "outer_race",
+                "window_deg": 3,
+                "stiffness_factor": 1,
+            },
+        ]
+    )
     a = F.fault_arrays(sc.faults, G, 5)
     h = F.fault_arrays([], G, 5)
     for key, value in h._asdict().items():
@@ -206,14 +369,24 @@ def test_profile_arrays_reproduce_the_requested_profile():
     assert 1.3e-6 * (1 - 1.7e-2) <= peak <= 1.3e-6 * (1 + 1e-12)
     prof = F.surface_profile(sc.faults[0], 42, 0)
     theta = np.arange(1024) * 2 * np.pi / 1024
-    np.testing.assert_allclose(a.profile_slope_m_rad[0], surfaces.profile_slope(prof, theta),
-                               rtol=0, atol=1e-18)
+    np.testing.assert_allclose(
+        a.profile_slope_m_rad[0], surfaces.profile_slope(prof, theta), rtol=0, atol=1e-18
+    )
     assert a.need_angles
 
 
 def test_profiles_on_every_ball_differ_between_balls():
-    sc = _scenario([{"kind": "roughness", "surface": "ball", "max_deviation_um": 0.3,
-                     "order_max": 20, "n_components": 5}])
+    sc = _scenario(
+        [
+            {
+                "kind": "roughness",
+                "surface": "ball",
+                "max_deviation_um": 0.3,
+                "order_max": 20,
+                "n_components": 5,
+            }
+        ]
+    )
     a = F.fault_arrays(sc.faults, G, 1)
     assert a.profile_on.tolist() == [0, 0] + [1] * 10
     assert not np.array_equal(a.profile_value_m[2], a.profile_value_m[3])
@@ -223,12 +396,18 @@ def test_gap_and_edge_arrays():
     """One gap row per defect with the fillet window; two elements (one per edge) on the
     carrying body; inner-race elements on the inner ring (body 0), outer on body 1, ball j's
     on body 3 + j."""
-    sc = _scenario([
-        {"kind": "local_defect", "surface": "outer_race", "width_mm": 1.0, "position_deg": 90},
-        {"kind": "local_defect", "surface": "inner_race", "width_mm": 0.5,
-         "n_edge_elements": 2},
-        {"kind": "local_defect", "surface": "ball", "ball_index": 4, "width_mm": 0.3},
-    ])
+    sc = _scenario(
+        [
+            {"kind": "local_defect", "surface": "outer_race", "width_mm": 1.0, "position_deg": 90},
+            {
+                "kind": "local_defect",
+                "surface": "inner_race",
+                "width_mm": 0.5,
+                "n_edge_elements": 2,
+            },
+            {"kind": "local_defect", "surface": "ball", "ball_index": 4, "width_mm": 0.3},
+        ]
+    )
     a = F.fault_arrays(sc.faults, G, 0)
     assert a.gap_surface.tolist() == [0, 1, 6]
     assert a.edge_body.tolist() == [1, 1, 0, 0, 0, 0, 3 + 4, 3 + 4]
@@ -237,8 +416,9 @@ def test_gap_and_edge_arrays():
     h = 1e-3 / (2 * G.outer_race_radius_m)
     beta = math.asin(re / (G.outer_race_radius_m + re))
     assert a.gap_half_width_rad[0] == pytest.approx(h + beta, rel=1e-14)
-    np.testing.assert_allclose(a.edge_angle_rad[:2], [math.pi / 2 - h - beta,
-                                                      math.pi / 2 + h + beta])
+    np.testing.assert_allclose(
+        a.edge_angle_rad[:2], [math.pi / 2 - h - beta, math.pi / 2 + h + beta]
+    )
     assert a.edge_center_radius_m[0] == pytest.approx(G.outer_race_radius_m + re)
     assert a.edge_center_radius_m[2] == pytest.approx(G.inner_race_radius_m - re)
     assert a.edge_center_radius_m[4] == pytest.approx(G.inner_race_radius_m - 3 * re)
@@ -253,7 +433,8 @@ def test_edge_hertz_constant_reduces_to_the_race_constant():
     dw, gamma = G.ball_diameter_m, G.gamma
     r21 = 0.5 * dw * (1 - gamma) / gamma
     assert F.edge_hertz_constant(G, r21, "inner_race") == pytest.approx(
-        hertz_constant(G, "inner"), rel=1e-12)
+        hertz_constant(G, "inner"), rel=1e-12
+    )
     ks = [F.edge_hertz_constant(G, re, "outer_race") for re in (1e-6, 1e-5, 1e-4, 1e-3)]
     assert all(a < b for a, b in zip(ks, ks[1:], strict=False))
     # a ball element: different constants on the two races (the grooves' transverse
@@ -261,8 +442,7 @@ def test_edge_hertz_constant_reduces_to_the_race_constant():
     # carry their geometric mean for both races and the inner one in edge_hertz_inner_n_m15
     k_out = F.edge_hertz_constant(G, 5e-5, "ball", "outer")
     k_in = F.edge_hertz_constant(G, 5e-5, "ball", "inner")
-    sc = _scenario([{"kind": "local_defect", "surface": "ball", "ball_index": 0,
-                     "width_mm": 0.3}])
+    sc = _scenario([{"kind": "local_defect", "surface": "ball", "ball_index": 0, "width_mm": 0.3}])
     a = F.fault_arrays(sc.faults, G, 0)
     np.testing.assert_allclose(a.edge_hertz_n_m15, math.sqrt(k_out * k_in), rtol=1e-14)
     np.testing.assert_allclose(a.edge_hertz_inner_n_m15, k_in, rtol=1e-14)
@@ -272,8 +452,18 @@ def test_edge_hertz_constant_reduces_to_the_race_constant():
 def _model(surface, width_mm, edge_radius_mm):
     from bearing_cli.simulation import build_model
 
-    sc = _scenario([{"kind": "local_defect", "surface": surface, "width_mm": width_mm,
-                     "edge_radius_mm": edge_radius_mm, "position_deg": 270}], radial_load_n=0)
+    sc = _scenario(
+        [
+            {
+                "kind": "local_defect",
+                "surface": surface,
+                "width_mm": width_mm,
+                "edge_radius_mm": edge_radius_mm,
+                "position_deg": 270,
+            }
+        ],
+        radial_load_n=0,
+    )
     return build_model(sc)
 
 
@@ -355,12 +545,14 @@ def test_kernel_race_contact_vanishes_over_the_gap_window():
         lo, hi = (mid, hi) if race_force(mid) == 0.0 else (lo, mid)
     window = 2 * hi
     sharp = 1e-3 / g.outer_race_radius_m
-    assert window == pytest.approx(sharp + 2 * math.asin(1e-6 / (g.outer_race_radius_m + 1e-6)),
-                                   abs=2e-9)
+    assert window == pytest.approx(
+        sharp + 2 * math.asin(1e-6 / (g.outer_race_radius_m + 1e-6)), abs=2e-9
+    )
     assert abs(window / sharp - 1) < 2.1e-3
     omega = 2 * np.pi * 0.5 * 576 * (1 - g.gamma)
     assert window / omega == pytest.approx(
-        surfaces.gap_passage_time_s(1e-3, g.outer_race_radius_m, omega), rel=2.1e-3)
+        surfaces.gap_passage_time_s(1e-3, g.outer_race_radius_m, omega), rel=2.1e-3
+    )
 
 
 def test_handover_from_race_to_edge_is_continuous():
@@ -378,5 +570,7 @@ def test_handover_from_race_to_edge_is_continuous():
     assert c_in[CONTACT_INNER] == 0.0
     # the race force just outside, against the element's force just inside
     race_only = c_out[CONTACT_OUTER]
-    assert abs(f_in) == pytest.approx(race_only * (F.edge_hertz_constant(
-        g, 5e-5, "outer_race") / model.params.outer_hertz_n_m15), rel=1e-3)
+    assert abs(f_in) == pytest.approx(
+        race_only * (F.edge_hertz_constant(g, 5e-5, "outer_race") / model.params.outer_hertz_n_m15),
+        rel=1e-3,
+    )

@@ -27,14 +27,19 @@ Z = G.n_balls
 
 
 def _run(faults, duration=0.1, load=200.0, channel="outer_ring.accel_y"):
-    sc = scenario_from_dict({
-        "bearing": "6003",
-        "operating": {"shaft_speed_hz": SHAFT, "radial_load_n": load,
-                      "gravity": {"enabled": False}},
-        "faults": faults,
-        "sensor": {"sample_rate_hz": FS, "channels": [channel]},
-        "simulation": {"duration_s": duration, "warmup_s": 0.02},
-    })
+    sc = scenario_from_dict(
+        {
+            "bearing": "6003",
+            "operating": {
+                "shaft_speed_hz": SHAFT,
+                "radial_load_n": load,
+                "gravity": {"enabled": False},
+            },
+            "faults": faults,
+            "sensor": {"sample_rate_hz": FS, "channels": [channel]},
+            "simulation": {"duration_s": duration, "warmup_s": 0.02},
+        }
+    )
     r = simulate(sc)
     return r.signals[channel], r.diagnostics.mean_cage_speed_hz
 
@@ -45,8 +50,12 @@ def healthy():
 
 
 def _defect(surface, width_mm=0.5, **extra):
-    entry = {"kind": "local_defect", "surface": surface, "width_mm": width_mm,
-             "position_deg": 270 if surface == "outer_race" else 0}
+    entry = {
+        "kind": "local_defect",
+        "surface": surface,
+        "width_mm": width_mm,
+        "position_deg": 270 if surface == "outer_race" else 0,
+    }
     if surface == "ball":
         entry["ball_index"] = 0
     entry.update(extra)
@@ -57,7 +66,7 @@ def _line(freqs, env, f0, bin_hz):
     """Interpolated peak within 3 bins of ``f0`` and its height over the median envelope
     level of the surrounding +-300 Hz (the local floor)."""
     f, a = peak_near(freqs, env, f0, 3 * bin_hz)
-    near = (np.abs(freqs - f0) < 300)
+    near = np.abs(freqs - f0) < 300
     return f, a / np.median(env[near])
 
 
@@ -115,12 +124,14 @@ def test_impacts_grow_with_width_and_depth():
     the ball crosses a 1 mm gap in 44 us, too short to fall more than a few um under its
     ~100 N of centrifugal force and load, so depth stops mattering long before O9's 45 um
     static drop (measured: 1/2/4/12 um give 1.2/2.0/3.5/5.5 km/s^2)."""
-    widths = [_impact_level(_run([_defect("outer_race", w)], 0.05)[0])
-              for w in (0.2, 0.5, 1.0)]
+    widths = [_impact_level(_run([_defect("outer_race", w)], 0.05)[0]) for w in (0.2, 0.5, 1.0)]
     assert widths[1] > 1.2 * widths[0] and widths[2] > 1.2 * widths[1]
-    depths = [_impact_level(_run([_defect("outer_race", 1.0, depth_um=d,
-                                          edge_radius_mm=0.0005)], 0.05)[0])
-              for d in (1, 2, 4)]
+    depths = [
+        _impact_level(
+            _run([_defect("outer_race", 1.0, depth_um=d, edge_radius_mm=0.0005)], 0.05)[0]
+        )
+        for d in (1, 2, 4)
+    ]
     assert depths[1] > 1.2 * depths[0] and depths[2] > 1.2 * depths[1]
 
 
@@ -145,7 +156,7 @@ def _new_lines(x, healthy_x, factor):
     # only the certified band: the anti-alias FIR rolls off above 0.84 x Nyquist (42 kHz)
     top = int(np.searchsorted(f, 0.8 * FS / 2))
     for i in range(2, min(len(s) - 2, top)):
-        if s[i] == s[i - 2:i + 3].max() and s[i] > factor * sh[i - 2:i + 3].max() and s[i] > 1:
+        if s[i] == s[i - 2 : i + 3].max() and s[i] > factor * sh[i - 2 : i + 3].max() and s[i] > 1:
             out.append((f[i], s[i]))
     return f, out
 
@@ -160,12 +171,11 @@ def test_outer_race_waviness_of_order_z_plus_1_raises_the_z_fc_line(healthy):
     simulated fc (within 1.5 bins) must stand 5x above the healthy one (measured: 20 against
     1.3 m/s^2 at 2 um). The stricter "nothing else" does not hold for the outer race in this
     model (docs/faults.md): the waviness also raises non-periodic content between the lines."""
-    x, fc = _run([{"kind": "waviness", "surface": "outer_race", "amplitude_um": 2.0,
-                   "order": 11}])
+    x, fc = _run([{"kind": "waviness", "surface": "outer_race", "amplitude_um": 2.0, "order": 11}])
     f, s = amplitude_spectrum(x, FS)
     _, sh = amplitude_spectrum(healthy[0], FS)
     i = int(np.argmin(np.abs(f - Z * fc)))
-    assert s[i - 1:i + 2].max() > 5 * sh[i - 2:i + 3].max()
+    assert s[i - 1 : i + 2].max() > 5 * sh[i - 2 : i + 3].max()
 
 
 @pytest.mark.parametrize("order", [7, 11])
@@ -174,8 +184,9 @@ def test_inner_race_waviness_only_at_k_fs_minus_q_z_fc(order, healthy):
     rule lines, |n| <= 6 the harmonics the Hertz nonlinearity makes), within 1.5 bins, for
     every line standing 10x (20 dB) over the healthy spectrum. The O6 line (k = 11:
     k fs - Z fc = 3665 Hz; k = 7: k fs + Z fc = 5875 Hz) is among them."""
-    x, fc = _run([{"kind": "waviness", "surface": "inner_race", "amplitude_um": 0.5,
-                   "order": order}])
+    x, fc = _run(
+        [{"kind": "waviness", "surface": "inner_race", "amplitude_um": 0.5, "order": order}]
+    )
     f, lines = _new_lines(x, healthy[0], 10.0)
     lattice = [abs(n * order * SHAFT - q * Z * fc) for n in range(-6, 7) for q in range(-30, 31)]
     assert lines, "the waviness adds no line"
@@ -187,8 +198,9 @@ def test_inner_race_waviness_only_at_k_fs_minus_q_z_fc(order, healthy):
 # --- the paper's two cases ------------------------------------------------------------
 def _paper(name, duration):
     sc = load_scenario(f"configs/{name}.yaml")
-    sc = sc.model_copy(update={"simulation": sc.simulation.model_copy(
-        update={"duration_s": duration})})
+    sc = sc.model_copy(
+        update={"simulation": sc.simulation.model_copy(update={"duration_s": duration})}
+    )
     r = simulate(sc)
     return sc, r
 
@@ -227,5 +239,5 @@ def test_paper_local_defect_case():
     sos = signal.butter(6, (4000, 20000), btype="bandpass", fs=FS, output="sos")
     e = np.abs(signal.hilbert(signal.sosfiltfilt(sos, x)))
     period = int(round(FS / (Z * fc)))
-    mins = [e[k:k + period].min() for k in range(0, e.size - period, period)]
+    mins = [e[k : k + period].min() for k in range(0, e.size - period, period)]
     assert np.median(mins) > 0.1 * e.mean()

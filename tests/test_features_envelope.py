@@ -37,8 +37,18 @@ def test_levels_and_bands():
     """The 1/3-binary grid of Antoni (2007): levels 0, 1, 1.6, 2, 2.6, ..., nlevel with
     2^level bands each (3 x 2^(k-1) for the third levels), of width fs / 2^(level+1)."""
     kg = fast_kurtogram(np.random.default_rng(0).standard_normal(N), FS, nlevel=5)
-    expected = [0, 1, math.log2(3), 2, 1 + math.log2(3), 3, 2 + math.log2(3), 4,
-                3 + math.log2(3), 5]
+    expected = [
+        0,
+        1,
+        math.log2(3),
+        2,
+        1 + math.log2(3),
+        3,
+        2 + math.log2(3),
+        4,
+        3 + math.log2(3),
+        5,
+    ]
     np.testing.assert_allclose(kg.levels, expected)
     for level, k in zip(kg.levels, kg.kurtosis, strict=True):
         assert len(k) == round(2**level)
@@ -141,11 +151,12 @@ def test_fault_line_features_keys():
     amp = np.full(freqs.shape, 1e-3)
     f = fault_line_features(freqs, amp, {"bpfo": 100.0, "2bsf": 70.0}, harmonics=3)
     assert sorted(f) == sorted(
-        [f"env_{n}_h{h}{s}" for n in ("bpfo", "2bsf") for h in (1, 2, 3)
-         for s in ("", "_snr_db")])
+        [f"env_{n}_h{h}{s}" for n in ("bpfo", "2bsf") for h in (1, 2, 3) for s in ("", "_snr_db")]
+    )
     # a flat spectrum: line estimate sqrt(5 a^2 / 1.5) equals the floor, 0 dB
-    assert f["env_bpfo_h1_snr_db"] == pytest.approx(20 * math.log10(math.sqrt(math.log(2))),
-                                                    abs=1e-9)
+    assert f["env_bpfo_h1_snr_db"] == pytest.approx(
+        20 * math.log10(math.sqrt(math.log(2))), abs=1e-9
+    )
 
 
 def test_empty_band_is_an_error():

@@ -75,10 +75,10 @@ def test_parseval_and_band_energy():
     x = tone(2.0, 9000.0) + noise
     _, p = power_spectrum(x, FS)
     assert np.sum(p) == pytest.approx(np.mean(x * x), rel=1e-12)
-    assert band_energy(x, FS, 8000, 10000) == pytest.approx(2.0 + 0.01 * 2000 / 50_000,
-                                                           rel=1e-3)
+    assert band_energy(x, FS, 8000, 10000) == pytest.approx(2.0 + 0.01 * 2000 / 50_000, rel=1e-3)
     assert band_energy(noise, FS, 20_000, 25_000) == pytest.approx(
-        0.01 * 5000 / 50_000, rel=5 * math.sqrt(1 / 5000))
+        0.01 * 5000 / 50_000, rel=5 * math.sqrt(1 / 5000)
+    )
     assert math.isnan(band_energy(x, FS, 60_000, 70_000))
 
 
@@ -96,17 +96,27 @@ def test_spectral_features():
     only the Hann skirt 2.4 bins from the tone, -31 dB, is seen, so less than 10 % of the
     line). Band energies of the tone: A^2/2."""
     shaft = 100.0
-    x = (tone(1.0, shaft) + tone(0.5, 2 * shaft) + tone(0.2, 357.0 * 1.015)
-         + tone(0.3, 9000.0) + 1e-3 * np.random.default_rng(0).standard_normal(N))
-    f = spectral_features(x + 4.0, FS, shaft, {"bpfo": 357.0, "bpfi": 542.0},
-                          bands=[(8000, 10000), (60_000, 70_000)], slip=0.02)
+    x = (
+        tone(1.0, shaft)
+        + tone(0.5, 2 * shaft)
+        + tone(0.2, 357.0 * 1.015)
+        + tone(0.3, 9000.0)
+        + 1e-3 * np.random.default_rng(0).standard_normal(N)
+    )
+    f = spectral_features(
+        x + 4.0,
+        FS,
+        shaft,
+        {"bpfo": 357.0, "bpfi": 542.0},
+        bands=[(8000, 10000), (60_000, 70_000)],
+        slip=0.02,
+    )
     assert f["spec_1x"] == pytest.approx(1.0, rel=1e-3)
     assert f["spec_2x"] == pytest.approx(0.5, rel=1e-3)
     assert f["spec_bpfo"] == pytest.approx(0.2, rel=1e-3)
     assert f["spec_bpfi"] < 1e-3
     assert f["band_8000_10000"] == pytest.approx(0.045, rel=1e-2)
-    assert f["band_rel_8000_10000"] == pytest.approx(0.045 / np.mean((x - x.mean()) ** 2),
-                                                     rel=1e-2)
+    assert f["band_rel_8000_10000"] == pytest.approx(0.045 / np.mean((x - x.mean()) ** 2), rel=1e-2)
     assert math.isnan(f["band_60000_70000"])
     narrow = spectral_features(x, FS, shaft, {"bpfo": 357.0}, bands=[], slip=0.01)
     assert narrow["spec_bpfo"] < 0.1 * 0.2

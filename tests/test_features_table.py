@@ -38,11 +38,13 @@ def test_mutual_information_closed_forms():
     y = np.repeat(["h", "f"], 50)
     assert mutual_information(np.repeat([0.0, 1.0], 50), y) == pytest.approx(1.0, abs=1e-12)
     y4 = np.repeat(list("abcd"), 25)
-    assert mutual_information(np.repeat([1.0, 2, 3, 4], 25) + np.linspace(0, 0.1, 100), y4,
-                              n_bins=4) == pytest.approx(2.0, abs=1e-12)
+    assert mutual_information(
+        np.repeat([1.0, 2, 3, 4], 25) + np.linspace(0, 0.1, 100), y4, n_bins=4
+    ) == pytest.approx(2.0, abs=1e-12)
     rng = np.random.default_rng(0)
-    assert mutual_information(rng.standard_normal(1000),
-                              rng.integers(0, 2, 1000).astype(str)) < 0.05
+    assert (
+        mutual_information(rng.standard_normal(1000), rng.integers(0, 2, 1000).astype(str)) < 0.05
+    )
 
 
 def synthetic_table(n=90, seed=3):
@@ -86,8 +88,14 @@ def test_config_digest_and_validation():
     a, b = FeatureConfig(), FeatureConfig(orders=(1.0, 2.0))
     assert a.digest == FeatureConfig().digest != b.digest
     assert a.to_dict()["version"]
-    for bad in ({"orders": (0.0,)}, {"derivatives": (-1.0,)}, {"bands_hz": ((5.0, 1.0),)},
-                {"band_hz": (3.0, 1.0)}, {"slip": 0.7}, {"nlevel": 0}):
+    for bad in (
+        {"orders": (0.0,)},
+        {"derivatives": (-1.0,)},
+        {"bands_hz": ((5.0, 1.0),)},
+        {"band_hz": (3.0, 1.0)},
+        {"slip": 0.7},
+        {"nlevel": 0},
+    ):
         with pytest.raises(ValueError):
             FeatureConfig(**bad)
 
@@ -103,8 +111,16 @@ def test_channel_features_names_are_stable():
     for n in (3000, 20_000):
         f = channel_features(rng.standard_normal(n), 100_000.0, 100.0, faults, config)
         assert list(f) == names
-    assert {"rms", "kurtosis", "norm_p0.5_a1", "spec_1x", "spec_bpfo", "band_8000_10000",
-            "env_bpfi_h3_snr_db", "env_band_sk"} <= set(names)
+    assert {
+        "rms",
+        "kurtosis",
+        "norm_p0.5_a1",
+        "spec_1x",
+        "spec_bpfo",
+        "band_8000_10000",
+        "env_bpfi_h3_snr_db",
+        "env_band_sk",
+    } <= set(names)
 
 
 def test_check_output(tmp_path):

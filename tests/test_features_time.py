@@ -41,8 +41,7 @@ def test_square_wave_all_factors_one():
     """A +-1 square wave: |x| = 1 everywhere, so every factor is exactly 1, kurtosis 1."""
     x = np.sign(sine(1.0, phase=0.1))
     f = time_domain.time_features(x)
-    for key in ("crest_factor", "shape_factor", "impulse_factor", "clearance_factor",
-                "kurtosis"):
+    for key in ("crest_factor", "shape_factor", "impulse_factor", "clearance_factor", "kurtosis"):
         assert f[key] == pytest.approx(1.0, abs=1e-12), key
 
 

@@ -27,8 +27,9 @@ def test_kinematic_formulas_6003():
     assert f.bpfi == pytest.approx(10 * (fs - ftf), rel=1e-9)
     assert f.bsf == pytest.approx(fs * 26.0 / (2 * 4.7625) * (1 - gamma**2), rel=1e-9)
     # O2's table (2 decimals printed): 216.46, 2164.59, 3135.41, 1398.18 Hz
-    assert (f.ftf, f.bpfo, f.bpfi, f.bsf) == pytest.approx((216.46, 2164.59, 3135.41, 1398.18),
-                                                           abs=0.006)
+    assert (f.ftf, f.bpfo, f.bpfi, f.bsf) == pytest.approx(
+        (216.46, 2164.59, 3135.41, 1398.18), abs=0.006
+    )
 
 
 def test_cwru_multipliers_6205():
@@ -60,8 +61,9 @@ def test_masses_against_o1():
 def test_centrifugal_force_o7():
     """O7: F_c = m_b (dm/2) omega_c^2 = 10.68 N for the 6003 at 530 Hz (1 %)."""
     g = lookup_bearing("6003")
-    assert centrifugal_force_n(g, kinematic_frequencies(g, 530).ftf) == pytest.approx(10.68,
-                                                                                      rel=0.01)
+    assert centrifugal_force_n(g, kinematic_frequencies(g, 530).ftf) == pytest.approx(
+        10.68, rel=0.01
+    )
 
 
 @pytest.mark.parametrize(

@@ -7,9 +7,16 @@ from bearing_cli.hertz import hertz_constant, race_curvature, series_constant
 
 # Harris's 209 example (O3): Dw 12.7 mm, dm 65 mm, Z 9, fi = fo = 0.52, Pd 15 um.
 HARRIS_209 = BearingGeometry(
-    name="209", n_balls=9, ball_diameter_m=12.7e-3, pitch_diameter_m=65e-3,
-    inner_groove_ratio=0.52, outer_groove_ratio=0.52, clearance_m=15e-6, bore_m=45e-3,
-    outer_diameter_m=85e-3, width_m=19e-3,
+    name="209",
+    n_balls=9,
+    ball_diameter_m=12.7e-3,
+    pitch_diameter_m=65e-3,
+    inner_groove_ratio=0.52,
+    outer_groove_ratio=0.52,
+    clearance_m=15e-6,
+    bore_m=45e-3,
+    outer_diameter_m=85e-3,
+    width_m=19e-3,
 )
 
 CASES = [

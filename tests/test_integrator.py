@@ -15,11 +15,18 @@ N_REC = 31
 
 def _observed(model):
     lay = model.layout
-    return np.array([
-        lay.pos(INNER_RING, 0), lay.pos(INNER_RING, 1), lay.pos(OUTER_RING, 0),
-        lay.pos(OUTER_RING, 1), lay.pos(FIRST_BALL_BODY, 0), lay.pos(FIRST_BALL_BODY, 1),
-        lay.vel(CAGE, 2), lay.vel(FIRST_BALL_BODY, 2),
-    ])
+    return np.array(
+        [
+            lay.pos(INNER_RING, 0),
+            lay.pos(INNER_RING, 1),
+            lay.pos(OUTER_RING, 0),
+            lay.pos(OUTER_RING, 1),
+            lay.pos(FIRST_BALL_BODY, 0),
+            lay.pos(FIRST_BALL_BODY, 1),
+            lay.vel(CAGE, 2),
+            lay.vel(FIRST_BALL_BODY, 2),
+        ]
+    )
 
 
 @pytest.fixture(scope="module")
@@ -31,8 +38,15 @@ def reference():
     model = build_model(sc)
     atol, _ = tolerances(model.layout, 1e-11)
     t_eval = np.linspace(0.0, SPAN_S, N_REC)
-    sol = solve_ivp(rhs_python(model), (0.0, SPAN_S), model.y0, method="DOP853",
-                    rtol=1e-11, atol=atol, t_eval=t_eval)
+    sol = solve_ivp(
+        rhs_python(model),
+        (0.0, SPAN_S),
+        model.y0,
+        method="DOP853",
+        rtol=1e-11,
+        atol=atol,
+        t_eval=t_eval,
+    )
     assert sol.success
     return model, sol.y[_observed(model)].T
 
@@ -40,8 +54,9 @@ def reference():
 def _compiled(model, rtol):
     model.scenario.simulation.rtol = rtol
     idx = _observed(model)
-    raw = integrate_model(model, SPAN_S, 0.0, SPAN_S / (N_REC - 1), N_REC,
-                          np.full(idx.shape, STATE), idx)
+    raw = integrate_model(
+        model, SPAN_S, 0.0, SPAN_S / (N_REC - 1), N_REC, np.full(idx.shape, STATE), idx
+    )
     assert raw.status == 0
     return raw.values
 

@@ -40,8 +40,9 @@ def test_stribeck_at_zero_clearance():
 def test_discrete_equilibrium_matches_o4(pd_um, load, on_line, delta_um, qmax):
     """Ring approach and largest ball load against O4's independent discrete solver, same
     K and Pd, no centrifugal force: 0.5 % (O4's tolerance; O4 prints 3-4 digits)."""
-    s = radial_load_distribution(replace(G6003, clearance_m=pd_um * 1e-6), load,
-                                 ball_on_load_line=on_line)
+    s = radial_load_distribution(
+        replace(G6003, clearance_m=pd_um * 1e-6), load, ball_on_load_line=on_line
+    )
     assert -s.inner_xy_m[1] * 1e6 == pytest.approx(delta_um, rel=5e-3)
     assert s.inner_contact_n.max() == pytest.approx(qmax, rel=5e-3)
     assert s.residual_n < 1e-6

@@ -56,8 +56,10 @@ def test_layout(dataset):
         assert f["config.yaml"].asstr()[()] == CONFIG
         prov = json.loads(f["provenance.json"].asstr()[()])
         assert prov["command"] == "test" and "numpy" in prov["versions"]
-        assert prov["swept"] == {"operating__shaft_speed_hz": "operating.shaft_speed_hz",
-                                 "faults": "faults"}
+        assert prov["swept"] == {
+            "operating__shaft_speed_hz": "operating.shaft_speed_hz",
+            "faults": "faults",
+        }
         assert sorted(f["runs"]) == sorted(plan.run_ids)
         for run in plan.runs:
             g = f["runs"][run.run_id]
@@ -150,8 +152,9 @@ def test_write_simulation_is_the_same_layout(tmp_path):
     assert len(ds.runs) == 1 and ds.runs["status"].iloc[0] == "done"
     rid = ds.runs["recording_id"].iloc[0]
     assert ds.runs["seed"].iloc[0] == 3  # a single scenario keeps its seed
-    assert np.array_equal(ds.signals[rid, "outer_ring.accel_x"],
-                          result.signals["outer_ring.accel_x"])
+    assert np.array_equal(
+        ds.signals[rid, "outer_ring.accel_x"], result.signals["outer_ring.accel_x"]
+    )
     assert ds.config == "the file"
     assert not list(tmp_path.glob("*.tmp-*"))
     # the same scenario through `bearing sweep` gets the same run id

@@ -54,8 +54,9 @@ def test_profile_is_periodic_and_its_slope_is_the_derivative():
     (h^2/6 |dr'''| with h = 1e-6 rad: < 1e-9 of the slope scale)."""
     p = _profile(seed=1)
     theta = np.linspace(0, 2 * np.pi, 1001)
-    np.testing.assert_allclose(surfaces.profile_value(p, theta + 2 * np.pi),
-                               surfaces.profile_value(p, theta), atol=1e-18)
+    np.testing.assert_allclose(
+        surfaces.profile_value(p, theta + 2 * np.pi), surfaces.profile_value(p, theta), atol=1e-18
+    )
     h = 1e-6
     fd = (surfaces.profile_value(p, theta + h) - surfaces.profile_value(p, theta - h)) / (2 * h)
     scale = np.sum(p.amplitudes_m * p.orders)
@@ -98,13 +99,15 @@ def test_kernel_table_interpolation_matches_the_analytic_profile():
     assert bound < 1e-4
     np.testing.assert_allclose(dev, surfaces.profile_value(p, theta), atol=bound * 1e-6)
     h = 2 * np.pi * MAX_TABLE_ORDER / PROFILE_TABLE_SIZE
-    np.testing.assert_allclose(slope, surfaces.profile_slope(p, theta),
-                               atol=h**3 / 24 * 1e-6 * MAX_TABLE_ORDER)
+    np.testing.assert_allclose(
+        slope, surfaces.profile_slope(p, theta), atol=h**3 / 24 * 1e-6 * MAX_TABLE_ORDER
+    )
 
 
 # --- O9 closed forms -------------------------------------------------------------------
-@pytest.mark.parametrize("w_mm, outer_um, inner_um", [
-    (0.2, 1.78, 2.57), (0.5, 11.1, 16.1), (1.0, 44.9, 64.8)])
+@pytest.mark.parametrize(
+    "w_mm, outer_um, inner_um", [(0.2, 1.78, 2.57), (0.5, 11.1, 16.1), (1.0, 44.9, 64.8)]
+)
 def test_gap_drop_matches_oracle_table(w_mm, outer_um, inner_um):
     """O9's table for the 6003, printed to 3 significant figures (half a unit of the last
     digit is the tolerance)."""
@@ -148,7 +151,8 @@ def test_ball_gap_drop_geometry():
             corner = (rho - rb * math.cos(h), rb * math.sin(h))
         assert math.hypot(*corner) == pytest.approx(big_r, abs=1e-12)
         assert drop == pytest.approx(
-            surfaces.gap_drop_small_width_m(big_r, rb, w, race), rel=(w / rb) ** 2)
+            surfaces.gap_drop_small_width_m(big_r, rb, w, race), rel=(w / rb) ** 2
+        )
 
 
 def test_gap_too_wide_for_the_ball_is_refused():

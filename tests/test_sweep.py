@@ -44,12 +44,18 @@ def test_cartesian_product_of_lists_ranges_zip_and_repeats():
       repeats: 2
     """)
     assert len(plan.runs) == 3 * 3 * 2 * 2
-    assert plan.paths == ["operating.shaft_speed_hz", "operating.radial_load_n",
-                          "structure.contact.damping_s_per_m", "name"]
+    assert plan.paths == [
+        "operating.shaft_speed_hz",
+        "operating.radial_load_n",
+        "structure.contact.damping_s_per_m",
+        "name",
+    ]
     loads = sorted({r.resolved["operating"]["radial_load_n"] for r in plan.runs})
     assert loads == [10.0, 100.0, 1000.0]
-    pairs = {(r.resolved["structure"]["contact"]["damping_s_per_m"], r.resolved["name"])
-             for r in plan.runs}
+    pairs = {
+        (r.resolved["structure"]["contact"]["damping_s_per_m"], r.resolved["name"])
+        for r in plan.runs
+    }
     assert pairs == {(0.1, "soft"), (0.3, "hard")}  # zipped, not crossed
     assert len({r.run_id for r in plan.runs}) == len(plan.runs)
     assert len({r.seed for r in plan.runs}) == len(plan.runs)
@@ -65,10 +71,12 @@ def test_ranges_include_both_ends_and_are_rounded():
 def test_ids_and_seeds_do_not_depend_on_order():
     a = plan_of("sweep: {grid: {operating.shaft_speed_hz: [50, 100, 150]}, repeats: 2}")
     b = plan_of("sweep: {grid: {operating.shaft_speed_hz: [150, 50, 100]}, repeats: 2}")
-    key = {(r.resolved["operating"]["shaft_speed_hz"], r.repeat): (r.run_id, r.seed)
-           for r in a.runs}
-    assert key == {(r.resolved["operating"]["shaft_speed_hz"], r.repeat): (r.run_id, r.seed)
-                   for r in b.runs}
+    key = {
+        (r.resolved["operating"]["shaft_speed_hz"], r.repeat): (r.run_id, r.seed) for r in a.runs
+    }
+    assert key == {
+        (r.resolved["operating"]["shaft_speed_hz"], r.repeat): (r.run_id, r.seed) for r in b.runs
+    }
     # adding an axis value leaves the other runs as they were
     c = plan_of("sweep: {grid: {operating.shaft_speed_hz: [50, 100, 150, 200]}, repeats: 2}")
     assert set(a.run_ids) < set(c.run_ids)
@@ -82,8 +90,10 @@ def test_seed_and_id_come_from_the_run():
         assert derive_seed(base, run.repeat) == run.seed
         assert run_id_of(run.resolved) == run.run_id
         assert 0 <= run.seed < 2**63
-    other_base_seed = plan_of("sweep: {grid: {operating.shaft_speed_hz: [50]}, repeats: 3}",
-                              BASE.replace("seed: 1", "seed: 2"))
+    other_base_seed = plan_of(
+        "sweep: {grid: {operating.shaft_speed_hz: [50]}, repeats: 3}",
+        BASE.replace("seed: 1", "seed: 2"),
+    )
     assert not set(other_base_seed.run_ids) & set(plan.run_ids)
 
 
@@ -96,8 +106,13 @@ def test_ids_are_stable_across_processes():
         print(" ".join(expand(yaml.safe_load(text), text, "x").run_ids))
     """)
     for hashseed in ("0", "12345"):
-        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                             check=True, env={"PYTHONHASHSEED": hashseed, "PATH": ""})
+        out = subprocess.run(
+            [sys.executable, "-c", code],
+            capture_output=True,
+            text=True,
+            check=True,
+            env={"PYTHONHASHSEED": hashseed, "PATH": ""},
+        )
         assert out.stdout.split() == plan.run_ids
 
 
@@ -107,8 +122,9 @@ def test_plain_scenario_is_one_run_with_its_own_seed():
 
 
 def test_sweep_fills_a_required_field_missing_from_the_base():
-    base = BASE.replace("operating: {shaft_speed_hz: 100, radial_load_n: 100}",
-                        "operating: {radial_load_n: 100}")
+    base = BASE.replace(
+        "operating: {shaft_speed_hz: 100, radial_load_n: 100}", "operating: {radial_load_n: 100}"
+    )
     plan = plan_of("sweep: {grid: {operating.shaft_speed_hz: [50, 60]}}", base)
     assert [r.resolved["operating"]["shaft_speed_hz"] for r in plan.runs] == [50, 60]
 
@@ -121,30 +137,48 @@ def test_list_index_paths():
     assert "faults" in msg and "no entry 1" in msg
 
 
-@pytest.mark.parametrize("sweep, expected", [
-    ("sweep: {grid: {operating.shaft_sped_hz: [1, 2]}}",
-     ["cfg.yaml: sweep.grid.operating.shaft_sped_hz", "does not exist",
-      "shaft_speed_hz"]),
-    ("sweep: {grid: {operating.shaft_speed_hz: [100, 5000]}}",
-     ["sweep.grid.operating.shaft_speed_hz = 5000", "operating.shaft_speed_hz",
-      "3000 Hz"]),
-    ("sweep: {grid: {simulation.duration_s: [0.01, 500]}}",
-     ["simulation.duration_s", "less than or equal to 100"]),
-    ("sweep: {grid: {operating.shaft_speed_hz: []}}", ["empty", "no runs"]),
-    ("sweep: {grid: {operating.shaft_speed_hz: {start: 1, stop: 2}}}",
-     ["sweep.grid.operating.shaft_speed_hz", "num"]),
-    ("sweep: {grid: {operating.shaft_speed_hz: [1]}, repeat: 3}",
-     ["sweep.repeat", "unknown key"]),
-    ("sweep: {repeats: 0}", ["sweep.repeats", "greater than or equal to 1"]),
-    ("sweep: {zip: [{operating.shaft_speed_hz: [1, 2], name: [a]}]}",
-     ["sweep.zip.0", "same length"]),
-    ("sweep: {grid: {operating.shaft_speed_hz: [1]}, zip: [{operating.shaft_speed_hz: [2]}]}",
-     ["swept twice"]),
-    ("sweep: {grid: {operating.shaft_speed_hz: [100, 100]}}", ["same scenario"]),
-    ("sweep: {grid: {operating.shaft_speed_hz.x: [1]}}", ["is a value"]),
-    ("sweep: {grid: {operating.radial_load_n: {start: 0, stop: 10, num: 3, scale: log}}}",
-     ["log range needs start > 0"]),
-])
+@pytest.mark.parametrize(
+    "sweep, expected",
+    [
+        (
+            "sweep: {grid: {operating.shaft_sped_hz: [1, 2]}}",
+            ["cfg.yaml: sweep.grid.operating.shaft_sped_hz", "does not exist", "shaft_speed_hz"],
+        ),
+        (
+            "sweep: {grid: {operating.shaft_speed_hz: [100, 5000]}}",
+            ["sweep.grid.operating.shaft_speed_hz = 5000", "operating.shaft_speed_hz", "3000 Hz"],
+        ),
+        (
+            "sweep: {grid: {simulation.duration_s: [0.01, 500]}}",
+            ["simulation.duration_s", "less than or equal to 100"],
+        ),
+        ("sweep: {grid: {operating.shaft_speed_hz: []}}", ["empty", "no runs"]),
+        (
+            "sweep: {grid: {operating.shaft_speed_hz: {start: 1, stop: 2}}}",
+            ["sweep.grid.operating.shaft_speed_hz", "num"],
+        ),
+        (
+            "sweep: {grid: {operating.shaft_speed_hz: [1]}, repeat: 3}",
+            ["sweep.repeat", "unknown key"],
+        ),
+        ("sweep: {repeats: 0}", ["sweep.repeats", "greater than or equal to 1"]),
+        (
+            "sweep: {zip: [{operating.shaft_speed_hz: [1, 2], name: [a]}]}",
+            ["sweep.zip.0", "same length"],
+        ),
+        (
+            "sweep: {grid: {operating.shaft_speed_hz: [1]},"
+            " zip: [{operating.shaft_speed_hz: [2]}]}",
+            ["swept twice"],
+        ),
+        ("sweep: {grid: {operating.shaft_speed_hz: [100, 100]}}", ["same scenario"]),
+        ("sweep: {grid: {operating.shaft_speed_hz.x: [1]}}", ["is a value"]),
+        (
+            "sweep: {grid: {operating.radial_load_n: {start: 0, stop: 10, num: 3, scale: log}}}",
+            ["log range needs start > 0"],
+        ),
+    ],
+)
 def test_bad_sweeps_name_the_field_and_what_is_allowed(sweep, expected):
     msg = error_of(sweep)
     for part in expected:
@@ -152,10 +186,12 @@ def test_bad_sweeps_name_the_field_and_what_is_allowed(sweep, expected):
 
 
 def test_unknown_path_in_a_base_that_does_not_validate_alone():
-    base = BASE.replace("operating: {shaft_speed_hz: 100, radial_load_n: 100}",
-                        "operating: {radial_load_n: 100}")
-    msg = error_of("sweep: {grid: {operating.shaft_speed_hz: [50]}, zip: [{operating.foo:"
-                   " [1]}]}", base)
+    base = BASE.replace(
+        "operating: {shaft_speed_hz: 100, radial_load_n: 100}", "operating: {radial_load_n: 100}"
+    )
+    msg = error_of(
+        "sweep: {grid: {operating.shaft_speed_hz: [50]}, zip: [{operating.foo: [1]}]}", base
+    )
     assert "sweep.zip.0" in msg and "operating.foo" in msg and "does not exist" in msg
 
 
@@ -164,8 +200,9 @@ def test_sweeping_the_seed_keeps_the_given_value_in_its_own_column():
 
     plan = plan_of("sweep: {grid: {seed: [1, 2, 3]}}")
     assert len({r.seed for r in plan.runs}) == 3
-    records = {r.run_id: store.record_from_failure(r, store.FAILED, "x", 0.0, {})
-               for r in plan.runs}
+    records = {
+        r.run_id: store.record_from_failure(r, store.FAILED, "x", 0.0, {}) for r in plan.runs
+    }
     runs, signals = store.build_tables(plan, records)
     assert runs["sweep__seed"].tolist() == [1, 2, 3]
     assert runs["seed"].tolist() == [r.seed for r in plan.runs]

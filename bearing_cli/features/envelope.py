@@ -23,7 +23,10 @@ from .spectral import amplitude_spectrum, line_amplitude, noise_floor
 
 
 def complex_envelope(
-    x, fs: float, band_hz: tuple[float, float], spectrum: np.ndarray | None = None,
+    x,
+    fs: float,
+    band_hz: tuple[float, float],
+    spectrum: np.ndarray | None = None,
     min_rate_hz: float = 0.0,
 ) -> tuple[np.ndarray, float]:
     """Complex envelope of ``x`` in ``band_hz`` and its sample rate ``(c, fs_env)``.

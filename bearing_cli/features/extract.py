@@ -94,15 +94,36 @@ def channel_features(
     X = sp_fft.rfft(x)
     out = time_features(x)
     out.update(norm_features(x, fs, config.orders, config.derivatives, spectrum=X))
-    out.update(spectral_features(x, fs, shaft_hz, dict(fault_hz), config.bands_hz,
-                                 config.slip, config.shaft_tolerance, spectrum=X))
-    out.update(envelope_features(x, fs, fault_hz, config.band_hz, config.harmonics,
-                                 config.slip, config.nlevel, spectrum=X))
+    out.update(
+        spectral_features(
+            x,
+            fs,
+            shaft_hz,
+            dict(fault_hz),
+            config.bands_hz,
+            config.slip,
+            config.shaft_tolerance,
+            spectrum=X,
+        )
+    )
+    out.update(
+        envelope_features(
+            x,
+            fs,
+            fault_hz,
+            config.band_hz,
+            config.harmonics,
+            config.slip,
+            config.nlevel,
+            spectrum=X,
+        )
+    )
     return out
 
 
-def feature_names(config: FeatureConfig | None = None,
-                  fault_names: Sequence[str] = FAULT_KEYS) -> list[str]:
+def feature_names(
+    config: FeatureConfig | None = None, fault_names: Sequence[str] = FAULT_KEYS
+) -> list[str]:
     """Names returned by ``channel_features`` for ``config`` (order as computed)."""
     config = config or FeatureConfig()
     rng = np.random.default_rng(0)

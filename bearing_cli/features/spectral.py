@@ -106,7 +106,11 @@ def line_amplitude(
 
 
 def noise_floor(
-    freqs: np.ndarray, amp: np.ndarray, f0: float, exclude_hz: float, width: float = 0.1,
+    freqs: np.ndarray,
+    amp: np.ndarray,
+    f0: float,
+    exclude_hz: float,
+    width: float = 0.1,
     min_bins: int = 25,
 ) -> float:
     """Local noise floor near ``f0`` in the units of ``line_amplitude``.
@@ -147,8 +151,9 @@ def power_spectrum(x, fs: float, spectrum: np.ndarray | None = None):
     return rfft_freqs(n, fs), p
 
 
-def band_energy(x, fs: float, f_lo: float, f_hi: float,
-                spectrum: np.ndarray | None = None) -> float:
+def band_energy(
+    x, fs: float, f_lo: float, f_hi: float, spectrum: np.ndarray | None = None
+) -> float:
     """Mean-square value of ``x`` in ``[f_lo, f_hi)`` Hz (signal unit squared).
 
     A sine of amplitude A in the band gives A^2/2; white noise of variance s^2 gives

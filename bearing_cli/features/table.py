@@ -71,7 +71,8 @@ def open_checked(path: str | Path) -> store.Dataset:
         raise FeatureError(f"{path}: not an HDF5 file (expected a dataset written by bearing)")
     if not store.is_ours(path):
         raise FeatureError(
-            f"{path}: an HDF5 file that bearing did not write (no bearing_format attribute)")
+            f"{path}: an HDF5 file that bearing did not write (no bearing_format attribute)"
+        )
     try:
         return store.open_dataset(path)
     except (store.StoreError, OSError, KeyError) as exc:
@@ -84,13 +85,14 @@ def check_output(path: str | Path, suffixes: Sequence[str] = TABLE_SUFFIXES) -> 
     if path.is_dir():
         raise FeatureError(f"{path}: is a directory; give a file name")
     if path.suffix.lower() not in suffixes:
-        raise FeatureError(f"{path}: unknown output format {path.suffix or '(none)'!r};"
-                           f" use one of {', '.join(suffixes)}")
+        raise FeatureError(
+            f"{path}: unknown output format {path.suffix or '(none)'!r};"
+            f" use one of {', '.join(suffixes)}"
+        )
     parent = path.parent if str(path.parent) else Path(".")
     if not parent.is_dir():
         raise FeatureError(f"{path}: cannot write: the directory {parent} does not exist")
-    if not os.access(parent, os.W_OK | os.X_OK) or (path.exists()
-                                                     and not os.access(path, os.W_OK)):
+    if not os.access(parent, os.W_OK | os.X_OK) or (path.exists() and not os.access(path, os.W_OK)):
         raise FeatureError(f"{path}: cannot write: permission denied")
     return path
 
@@ -142,9 +144,14 @@ def tune_malloc() -> bool:
     return ok
 
 
-def run_features(path: str | Path, recording_id: str, speed_rpm: float,
-                 orders: dict[str, float], config: FeatureConfig,
-                 tune: bool = False) -> tuple[str, str, dict]:
+def run_features(
+    path: str | Path,
+    recording_id: str,
+    speed_rpm: float,
+    orders: dict[str, float],
+    config: FeatureConfig,
+    tune: bool = False,
+) -> tuple[str, str, dict]:
     """Features of every channel of one run, read from ``path`` opened read-only.
 
     Returns ``(recording_id, fingerprint, {"<channel>:<feature>": value})``. Channels that
@@ -195,11 +202,13 @@ def read_feature_group(path: str | Path) -> StoredFeatures | None:
             ids = g["recording_id"].asstr()[()].tolist()
             fps = g["fingerprint"].asstr()[()].tolist()
             columns = g["columns"].asstr()[()].tolist()
-            values = g["values"][()] if len(ids) and len(columns) else np.zeros(
-                (len(ids), len(columns)))
+            values = (
+                g["values"][()] if len(ids) and len(columns) else np.zeros((len(ids), len(columns)))
+            )
             return StoredFeatures(
-                values=pd.DataFrame(values, index=pd.Index(ids, name="recording_id"),
-                                    columns=columns),
+                values=pd.DataFrame(
+                    values, index=pd.Index(ids, name="recording_id"), columns=columns
+                ),
                 fingerprints=dict(zip(ids, fps, strict=True)),
                 version=str(g.attrs.get("feature_set_version", "")),
                 digest=str(g.attrs.get("config_digest", "")),
@@ -220,8 +229,9 @@ def _fsync(path: Path) -> None:
         os.close(fd)
 
 
-def write_feature_group(path: str | Path, values: pd.DataFrame, fingerprints: dict[str, str],
-                        config: FeatureConfig) -> None:
+def write_feature_group(
+    path: str | Path, values: pd.DataFrame, fingerprints: dict[str, str], config: FeatureConfig
+) -> None:
     """Replace the ``/features`` group of the dataset ``path`` (copy, write, rename).
 
     Call with the dataset's lock held (``store.OutputLock``).
@@ -237,21 +247,28 @@ def write_feature_group(path: str | Path, values: pd.DataFrame, fingerprints: di
             g = f.create_group(GROUP)
             ids = [str(i) for i in values.index]
             g.create_dataset("recording_id", data=np.array(ids, dtype=object), dtype=str_dt)
-            g.create_dataset("fingerprint", data=np.array([fingerprints[i] for i in ids],
-                                                          dtype=object), dtype=str_dt)
-            g.create_dataset("columns", data=np.array(list(values.columns), dtype=object),
-                             dtype=str_dt)
+            g.create_dataset(
+                "fingerprint",
+                data=np.array([fingerprints[i] for i in ids], dtype=object),
+                dtype=str_dt,
+            )
+            g.create_dataset(
+                "columns", data=np.array(list(values.columns), dtype=object), dtype=str_dt
+            )
             data = values.to_numpy(dtype=float)
             opts = {"compression": "gzip", "shuffle": True} if data.size else {}
             g.create_dataset("values", data=data, **opts)
-            g.attrs.update({
-                "feature_set_version": FEATURE_SET_VERSION,
-                "config_digest": config.digest,
-                "config": json.dumps(config.to_dict(), sort_keys=True),
-                "computed_utc": _utc_now(),
-                "bearing_version": store.versions()["bearing"],
-                "n_runs": len(ids), "n_columns": len(values.columns),
-            })
+            g.attrs.update(
+                {
+                    "feature_set_version": FEATURE_SET_VERSION,
+                    "config_digest": config.digest,
+                    "config": json.dumps(config.to_dict(), sort_keys=True),
+                    "computed_utc": _utc_now(),
+                    "bearing_version": store.versions()["bearing"],
+                    "n_runs": len(ids),
+                    "n_columns": len(values.columns),
+                }
+            )
         _fsync(tmp)
         os.replace(tmp, path)
         _fsync(path.parent if str(path.parent) else Path("."))
@@ -309,27 +326,42 @@ def extract_dataset(
     runs = dataset.runs
     done_fs = runs.loc[runs["status"] == store.DONE, "fs"].astype(float)
     if config.band_hz is not None and len(done_fs) and config.band_hz[0] >= done_fs.min() / 2:
-        raise FeatureError(f"demodulation band {config.band_hz[0]:g}-{config.band_hz[1]:g} Hz"
-                           f" starts above the Nyquist frequency {done_fs.min() / 2:g} Hz")
+        raise FeatureError(
+            f"demodulation band {config.band_hz[0]:g}-{config.band_hz[1]:g} Hz"
+            f" starts above the Nyquist frequency {done_fs.min() / 2:g} Hz"
+        )
     with contextlib.ExitStack() as stack:
         if save:
             _lock(stack, path)
         done = runs[runs["status"] == store.DONE]
         with h5py.File(path, "r") as f:
-            current_fp = {rid: fingerprint(f["runs"][rid].attrs)
-                          for rid in done["recording_id"]}
+            current_fp = {rid: fingerprint(f["runs"][rid].attrs) for rid in done["recording_id"]}
         stored = None if recompute else read_feature_group(path)
         reuse: list[str] = []
-        if stored is not None and stored.digest == config.digest \
-                and stored.version == FEATURE_SET_VERSION:
-            reuse = [rid for rid in done["recording_id"]
-                     if stored.fingerprints.get(rid) == current_fp[rid]]
+        if (
+            stored is not None
+            and stored.digest == config.digest
+            and stored.version == FEATURE_SET_VERSION
+        ):
+            reuse = [
+                rid
+                for rid in done["recording_id"]
+                if stored.fingerprints.get(rid) == current_fp[rid]
+            ]
         reuse_set = set(reuse)
         todo = done[~done["recording_id"].isin(reuse_set)]
         workers = n_jobs != 1  # joblib runs n_jobs=1 in this process: leave it alone
-        tasks = [delayed(run_features)(str(path), row["recording_id"], float(row["speed_rpm"]),
-                                       _orders(row), config, workers)
-                 for _, row in todo.iterrows()]
+        tasks = [
+            delayed(run_features)(
+                str(path),
+                row["recording_id"],
+                float(row["speed_rpm"]),
+                _orders(row),
+                config,
+                workers,
+            )
+            for _, row in todo.iterrows()
+        ]
         results: dict[str, tuple[str, dict]] = {}
         total = len(tasks)
         if tasks:
@@ -356,32 +388,42 @@ def extract_dataset(
             else:
                 rows[rid] = pd.Series(results[rid][1], dtype=float)
                 fps[rid] = results[rid][0]
-        values = pd.DataFrame([rows[rid].reindex(columns) for rid in done["recording_id"]],
-                              index=pd.Index(list(done["recording_id"]), name="recording_id"),
-                              columns=columns, dtype=float)
+        values = pd.DataFrame(
+            [rows[rid].reindex(columns) for rid in done["recording_id"]],
+            index=pd.Index(list(done["recording_id"]), name="recording_id"),
+            columns=columns,
+            dtype=float,
+        )
         if save and (tasks or stored is None or set(stored.values.index) != set(values.index)):
             write_feature_group(path, values, fps, config)
-    table = done.reset_index(drop=True).merge(values.reset_index(), on="recording_id",
-                                              how="left")
+    table = done.reset_index(drop=True).merge(values.reset_index(), on="recording_id", how="left")
     n_channels = len({c.split(SEPARATOR, 1)[0] for c in columns})
-    return FeatureResult(table=table, n_computed=len(tasks), n_reused=len(reuse),
-                         n_channels=n_channels, stored=save,
-                         wall_time_s=time.perf_counter() - started)
+    return FeatureResult(
+        table=table,
+        n_computed=len(tasks),
+        n_reused=len(reuse),
+        n_channels=n_channels,
+        stored=save,
+        wall_time_s=time.perf_counter() - started,
+    )
 
 
 def _lock(stack: contextlib.ExitStack, path: Path) -> None:
     """Hold the dataset's lock in ``stack``; ``FeatureError`` if it cannot be taken."""
     parent = path.parent if str(path.parent) else Path(".")
     if not os.access(parent, os.W_OK | os.X_OK):
-        raise FeatureError(f"{path}: cannot store features: the directory {parent} is not"
-                           " writable (use --no-store)")
+        raise FeatureError(
+            f"{path}: cannot store features: the directory {parent} is not"
+            " writable (use --no-store)"
+        )
     try:
         stack.enter_context(store.OutputLock(path))
     except store.LockedError:
         raise
     except (store.StoreError, OSError) as exc:
-        raise FeatureError(f"{path}: cannot lock the dataset to store features: {exc}"
-                           " (use --no-store)") from None
+        raise FeatureError(
+            f"{path}: cannot lock the dataset to store features: {exc} (use --no-store)"
+        ) from None
     store.clean_temporaries(path)  # of killed invocations, ours or a sweep's
 
 
@@ -469,8 +511,12 @@ def mutual_information(values: np.ndarray, labels: np.ndarray, n_bins: int | Non
     return float(np.sum(joint[nz] * np.log2(joint[nz] / (pb @ pc)[nz])))
 
 
-def rank_features(table: pd.DataFrame, label: str = "fault_type",
-                  columns: Sequence[str] | None = None, by: str = "fisher") -> pd.DataFrame:
+def rank_features(
+    table: pd.DataFrame,
+    label: str = "fault_type",
+    columns: Sequence[str] | None = None,
+    by: str = "fisher",
+) -> pd.DataFrame:
     """How well each feature separates the classes of ``label``, best first.
 
     Columns of the result: ``feature``, ``fisher``, ``mutual_info_bits``, ``n``. ``by``:
@@ -478,12 +524,16 @@ def rank_features(table: pd.DataFrame, label: str = "fault_type",
     ``label`` is missing or has fewer than two classes.
     """
     if label not in table.columns:
-        raise FeatureError(f"no label column {label!r}; columns: "
-                           + ", ".join(c for c in table.columns if SEPARATOR not in c))
+        raise FeatureError(
+            f"no label column {label!r}; columns: "
+            + ", ".join(c for c in table.columns if SEPARATOR not in c)
+        )
     labels = table[label].astype(str).to_numpy()
     if np.unique(labels).shape[0] < 2:
-        raise FeatureError(f"label {label!r} has a single class"
-                           f" ({labels[0] if labels.size else 'no runs'}); nothing to separate")
+        raise FeatureError(
+            f"label {label!r} has a single class"
+            f" ({labels[0] if labels.size else 'no runs'}); nothing to separate"
+        )
     if by not in ("fisher", "mi"):
         raise FeatureError(f"--by must be fisher or mi, got {by!r}")
     cols = list(columns) if columns is not None else feature_columns(table)
@@ -492,9 +542,14 @@ def rank_features(table: pd.DataFrame, label: str = "fault_type",
     rows = []
     for c in cols:
         v = pd.to_numeric(table[c], errors="coerce").to_numpy(dtype=float)
-        rows.append({"feature": c, "fisher": fisher_score(v, labels),
-                     "mutual_info_bits": mutual_information(v, labels),
-                     "n": int(np.isfinite(v).sum())})
+        rows.append(
+            {
+                "feature": c,
+                "fisher": fisher_score(v, labels),
+                "mutual_info_bits": mutual_information(v, labels),
+                "n": int(np.isfinite(v).sum()),
+            }
+        )
     ranked = pd.DataFrame(rows)
     keys = ["fisher", "mutual_info_bits"] if by == "fisher" else ["mutual_info_bits", "fisher"]
     ranked = ranked.sort_values(keys, ascending=False, na_position="last", kind="stable")

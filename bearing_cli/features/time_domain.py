@@ -13,8 +13,15 @@ from __future__ import annotations
 import numpy as np
 
 TIME_FEATURES = (
-    "rms", "peak", "peak_to_peak", "crest_factor", "kurtosis", "skewness",
-    "shape_factor", "impulse_factor", "clearance_factor",
+    "rms",
+    "peak",
+    "peak_to_peak",
+    "crest_factor",
+    "kurtosis",
+    "skewness",
+    "shape_factor",
+    "impulse_factor",
+    "clearance_factor",
 )
 
 
