@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .kernel import N_CONTACT_COLUMNS, rhs
+from .kernel import CONTACT_INNER, CONTACT_OUTER, N_CONTACT_COLUMNS, rhs
 
 # Dormand-Prince 5(4) tableau.
 C2, C3, C4, C5 = 1 / 5, 3 / 10, 4 / 5, 8 / 9
@@ -60,6 +60,8 @@ STATUS_TEXT = {
 
 # Indices of ``stats``.
 N_RHS, N_ACCEPTED, N_REJECTED, T_FAIL, H_LAST, MIN_STEP = range(6)
+MAX_INNER_CONTACT, MAX_OUTER_CONTACT = 6, 7
+N_STATS = 8
 
 
 @njit(cache=True)
@@ -73,7 +75,7 @@ def _error_norm(y, y_new, err, atol, rtol):
     return np.sqrt(total / n)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _record(
     t,
     y,
@@ -92,6 +94,7 @@ def _record(
     y_tmp,
     dydt_tmp,
     contact_tmp,
+    outer_only,
 ):
     """Store the observables at ``t + theta h`` (dense output) into ``out_row``; returns
     whether the right-hand side was evaluated."""
@@ -114,8 +117,7 @@ def _record(
             y_tmp[i] = y[i] + h * (
                 w1 * k1[i] + w3 * k3[i] + w4 * k4[i] + w5 * k5[i] + w6 * k6[i] + w7 * k7[i]
             )
-        rhs(t + theta * h, y_tmp, params, dydt_tmp, contact_tmp)
-    flat = contact_tmp.ravel()
+        rhs(t + theta * h, y_tmp, params, dydt_tmp, contact_tmp, outer_only)
     for m in range(obs_kind.shape[0]):
         kind = obs_kind[m]
         i = obs_index[m]
@@ -126,7 +128,7 @@ def _record(
         elif kind == 1:
             out_row[m] = dydt_tmp[i]
         elif kind == 2:
-            out_row[m] = flat[i]
+            out_row[m] = contact_tmp[i // N_CONTACT_COLUMNS, i % N_CONTACT_COLUMNS]
         else:
             out_row[m] = np.max(contact_tmp[:, i])
     return need_rhs
@@ -152,12 +154,16 @@ def integrate(
     out,
     stats,
     y_final,
+    record_outer_only=False,
 ):
     """Integrate from ``t0`` to ``t_end``; record ``n_record`` rows of observables at
     ``record_t0 + k record_dt`` into ``out``. Returns a status code (``OK`` ...).
 
     ``stats`` receives RHS evaluations, accepted and rejected steps, the failure time, the
-    last step size and the smallest accepted step; ``y_final`` the final state.
+    last step size, the smallest accepted step and the largest inner and outer contact
+    forces at the step ends from ``record_t0`` on; ``y_final`` the final state.
+    ``record_outer_only``: the recorded derivatives are outer-ring accelerations only, so
+    the recording evaluates ``rhs(..., outer_only=True)``.
     """
     n = y0.shape[0]
     z = params.n_balls
@@ -187,6 +193,8 @@ def integrate(
     rejected_last = False
     next_rec = 0
     min_step = h_max
+    max_inner = 0.0
+    max_outer = 0.0
     status = OK
     stats[T_FAIL] = np.nan
 
@@ -261,6 +269,7 @@ def integrate(
                         y_tmp,
                         dydt_tmp,
                         contact_tmp,
+                        record_outer_only,
                     ):
                         n_rhs += 1
                 next_rec += 1
@@ -268,6 +277,11 @@ def integrate(
             for i in range(n):
                 y[i] = y_new[i]
                 k1[i] = k7[i]  # first same as last
+            if t >= record_t0:
+                # ``contact`` holds the forces at the step end (the k7 evaluation)
+                for j in range(z):
+                    max_inner = max(max_inner, contact[j, CONTACT_INNER])
+                    max_outer = max(max_outer, contact[j, CONTACT_OUTER])
             n_acc += 1
             if h < min_step and t < t_end:
                 min_step = h
@@ -295,6 +309,8 @@ def integrate(
     stats[N_REJECTED] = n_rej
     stats[H_LAST] = h
     stats[MIN_STEP] = min_step
+    stats[MAX_INNER_CONTACT] = max_inner
+    stats[MAX_OUTER_CONTACT] = max_outer
     for i in range(n):
         y_final[i] = y[i]
     return status

@@ -222,9 +222,14 @@ def _traction(p, slip, u_sum, normal):
 
 
 @njit(cache=True, error_model="numpy")
-def rhs(t, y, p, dydt, contact_out):
+def rhs(t, y, p, dydt, contact_out, outer_only=False):
     """Fill ``dydt`` with the time derivative of state ``y``; ``contact_out[j]`` with the
-    inner, outer and pocket normal forces of ball ``j`` (N) and its two slip ratios."""
+    inner, outer and pocket normal forces of ball ``j`` (N) and its two slip ratios.
+
+    ``outer_only`` computes only the forces on the outer ring (its supports, the outer
+    contacts and the edge elements touching the outer race): its accelerations are then
+    exact and every other entry of ``dydt`` is incomplete. The integrator uses it at the
+    recording instants when only outer-ring accelerations are recorded."""
     z = p.n_balls
     nd = 3 * (z + 3)
     rb = p.ball_radius_m
@@ -335,7 +340,7 @@ def rhs(t, y, p, dydt, contact_out):
         q_i = 0.0
         s_i = 0.0
         # skip the square root for balls clear of the inner race (no deviation tables)
-        if p.inner_angles or dx * dx + dy * dy < reach_inner_sq:
+        if not outer_only and (p.inner_angles or dx * dx + dy * dy < reach_inner_sq):
             d = np.sqrt(dx * dx + dy * dy)
             inv_d = 1.0 / d
             nx = dx * inv_d
@@ -380,7 +385,7 @@ def rhs(t, y, p, dydt, contact_out):
         ey = by - py
         e2 = ex * ex + ey * ey
         q_c = 0.0
-        if e2 > p.pocket_clearance_m * p.pocket_clearance_m:
+        if not outer_only and e2 > p.pocket_clearance_m * p.pocket_clearance_m:
             e = np.sqrt(e2)
             delta = e - p.pocket_clearance_m
             nx = ex / e
@@ -399,7 +404,7 @@ def rhs(t, y, p, dydt, contact_out):
         for m in range(n_edges):
             body = p.edge_body[m]
             gap = p.edge_gap[m]
-            if body == OUTER_RING or body == INNER_RING:
+            if body == OUTER_RING or (body == INNER_RING and not outer_only):
                 # an edge element only acts while the ball is over its gap, where the race
                 # surface is cut away (otherwise the contact would count twice)
                 if gap >= 0:
@@ -440,7 +445,7 @@ def rhs(t, y, p, dydt, contact_out):
                 lever_y = eym - by
                 evx = bvx - bw * lever_y
                 evy = bvy + bw * lever_x
-                for race in range(2):
+                for race in range(1 if outer_only else 2):
                     if gap >= 0:
                         theta = ang_o - bphi if race == 0 else ang_i + np.pi - bphi
                         if not _in_window(theta, p.gap_center_rad[gap], p.gap_half_width_rad[gap]):

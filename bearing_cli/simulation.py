@@ -17,14 +17,12 @@ import numpy as np
 from scipy import signal
 
 from . import integrator
-from .channels import CONTACT_MAX, STATE, observable, parse_channel
+from .channels import DERIVATIVE, STATE, observable, parse_channel
 from .faults import fault_arrays, scenario_label
 from .geometry import BearingGeometry, BearingMasses, bearing_masses, kinematic_frequencies
 from .hertz import hertz_constant, sphere_on_flat_constant
 from .kernel import (
     CAGE,
-    CONTACT_INNER,
-    CONTACT_OUTER,
     FIRST_BALL_BODY,
     INNER_RING,
     N_CONTACT_COLUMNS,
@@ -334,9 +332,15 @@ def integrate_model(
 ) -> RawRecord:
     """Run the compiled integrator on ``model`` from ``t0`` to ``t_end``."""
     sim = model.scenario.simulation
+    outer_accel = {model.layout.vel(OUTER_RING, 0), model.layout.vel(OUTER_RING, 1)}
+    # only outer-ring accelerations need the right-hand side: evaluate just its forces
+    outer_only = all(
+        kind == STATE or (kind == DERIVATIVE and int(index) in outer_accel)
+        for kind, index in zip(obs_kind, obs_index, strict=True)
+    )
     atol, rel = tolerances(model.layout, sim.rtol)
     out = np.zeros((n_record, obs_kind.shape[0]))
-    stats = np.zeros(6)
+    stats = np.zeros(integrator.N_STATS)
     y_final = np.zeros_like(model.y0)
     span = t_end - t0
     status = integrator.integrate(
@@ -358,6 +362,7 @@ def integrate_model(
         out,
         stats,
         y_final,
+        outer_only,
     )
     return RawRecord(record_t0, record_dt, out, stats, y_final, int(status))
 
@@ -421,9 +426,9 @@ def simulate_model(
         kinds.append(kind)
         indices.append(index)
         scales.append(scale)
-    # diagnostics: cage speed and the largest contact forces
-    kinds += [STATE, CONTACT_MAX, CONTACT_MAX]
-    indices += [model.layout.vel(CAGE, 2), CONTACT_INNER, CONTACT_OUTER]
+    # diagnostics: the cage speed (the largest contact forces come in the stats)
+    kinds.append(STATE)
+    indices.append(model.layout.vel(CAGE, 2))
 
     n_out = int(round(sim.duration_s * fs))
     n_int = n_out * q
@@ -476,8 +481,8 @@ def simulate_model(
         mean_cage_speed_hz=mean_cage,
         kinematic_cage_speed_hz=model.kinematic_cage_speed_hz,
         cage_slip=1.0 - mean_cage / model.kinematic_cage_speed_hz,
-        max_inner_contact_n=float(raw.values[core, n_obs + 1].max()),
-        max_outer_contact_n=float(raw.values[core, n_obs + 2].max()),
+        max_inner_contact_n=float(raw.stats[integrator.MAX_INNER_CONTACT]),
+        max_outer_contact_n=float(raw.stats[integrator.MAX_OUTER_CONTACT]),
         rhs_evaluations=int(raw.stats[integrator.N_RHS]),
         accepted_steps=int(raw.stats[integrator.N_ACCEPTED]),
         rejected_steps=int(raw.stats[integrator.N_REJECTED]),

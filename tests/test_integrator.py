@@ -128,3 +128,33 @@ def test_overload_is_refused_as_bad_input():
 
     with pytest.raises(ScenarioError, match="operating.*radial 1e\\+06 N"):
         build_model(make_scenario(operating={"radial_load_n": 1e6}))
+
+
+@pytest.mark.parametrize(
+    "faults",
+    [
+        [],
+        [{"kind": "local_defect", "surface": "outer_race", "position_deg": 270, "width_mm": 1}],
+        [{"kind": "local_defect", "surface": "ball", "ball_index": 0, "width_mm": 0.5}],
+        [{"kind": "roughness", "surface": "outer_race", "max_deviation_um": 0.5}],
+    ],
+    ids=["healthy", "outer-defect", "ball-defect", "roughness"],
+)
+def test_outer_only_evaluation_gives_the_outer_ring_exactly(faults):
+    """At the recording instants the integrator evaluates only the forces on the outer ring
+    when only its accelerations are recorded: they must equal the full right-hand side's
+    to the last bit, along a trajectory that crosses defect edges (every 0.1 ms of 3 ms)."""
+    from bearing_cli.kernel import N_CONTACT_COLUMNS, rhs
+
+    model = build_model(make_scenario(operating={"unbalance_n": 20.0}, faults=faults))
+    lay = model.layout
+    idx = np.arange(lay.n_state)
+    raw = integrate_model(model, 3e-3, 0.0, 1e-4, 31, np.full(idx.shape, STATE), idx)
+    contact = np.zeros((lay.n_balls, N_CONTACT_COLUMNS))
+    for y in raw.values:
+        full = np.zeros(lay.n_state)
+        part = np.zeros(lay.n_state)
+        rhs(0.0, y, model.params, full, contact)
+        rhs(0.0, y, model.params, part, contact, True)
+        for k in (0, 1):
+            assert part[lay.vel(OUTER_RING, k)] == full[lay.vel(OUTER_RING, k)]
