@@ -104,6 +104,8 @@ class KernelParams(NamedTuple):
     profile_on: np.ndarray  # (n_surfaces,) 1 where a deviation table applies
     profile_value_m: np.ndarray  # (n_surfaces, n_table)
     profile_slope_m_rad: np.ndarray  # (n_surfaces, n_table) d(dr)/d(theta)
+    profile_points_per_rad: float  # n_table / (2 pi)
+    profile_step_rad: float  # 2 pi / n_table
     # local gaps: one row each
     gap_surface: np.ndarray  # (n_gaps,) int
     gap_center_rad: np.ndarray
@@ -168,13 +170,13 @@ def surface_deviation(p, surface, theta):
     slope = 0.0
     if p.profile_on[surface] != 0:
         n = p.profile_value_m.shape[1]
-        u = _wrap(theta) * (n / TWO_PI)
+        u = _wrap(theta) * p.profile_points_per_rad
         i = int(u)
         if i >= n:
             i = n - 1
         f = u - i
         i1 = i + 1 if i + 1 < n else 0
-        step = TWO_PI / n
+        step = p.profile_step_rad
         v0 = p.profile_value_m[surface, i]
         v1 = p.profile_value_m[surface, i1]
         s0 = p.profile_slope_m_rad[surface, i] * step
@@ -183,7 +185,7 @@ def surface_deviation(p, surface, theta):
         c2 = 3.0 * (v1 - v0) - 2.0 * s0 - s1
         c3 = 2.0 * (v0 - v1) + s0 + s1
         dev = v0 + f * (s0 + f * (c2 + f * c3))
-        slope = (s0 + f * (2.0 * c2 + 3.0 * f * c3)) * (n / TWO_PI)
+        slope = (s0 + f * (2.0 * c2 + 3.0 * f * c3)) * p.profile_points_per_rad
     for g in range(p.gap_surface.shape[0]):
         if p.gap_surface[g] == surface and _in_window(
             theta, p.gap_center_rad[g], p.gap_half_width_rad[g]

@@ -100,6 +100,9 @@ def _kernel_fault_fields(arrays) -> dict:
     fields["surface_active"] = active
     fields["outer_angles"] = race(0)
     fields["inner_angles"] = race(1)
+    n_table = arrays.profile_value_m.shape[1]
+    fields["profile_points_per_rad"] = n_table / (2 * np.pi)
+    fields["profile_step_rad"] = 2 * np.pi / n_table
     fields["edge_cos"] = np.cos(arrays.edge_angle_rad)
     fields["edge_sin"] = np.sin(arrays.edge_angle_rad)
     return fields
