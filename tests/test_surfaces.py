@@ -82,6 +82,8 @@ class _Surf:
         self.profile_on = np.array([1])
         self.profile_value_m = value[None, :]
         self.profile_slope_m_rad = slope[None, :]
+        self.profile_points_per_rad = value.shape[0] / (2 * np.pi)
+        self.profile_step_rad = 2 * np.pi / value.shape[0]
         self.gap_surface = np.zeros(0, dtype=np.int64)
 
 
