@@ -136,31 +136,8 @@ def _joint_residual(u_um, p: StaticProblem, e, push, r_mid):
     return np.concatenate([f_inner, f_outer, f_balls])
 
 
-def solve_static(p: StaticProblem) -> StaticSolution:
-    """Ring offsets and ball positions in static equilibrium.
-
-    First the rings' balance with each ball's own balance nested inside (robust from any
-    start, a few iterations), then all of it at once by Levenberg-Marquardt from there
-    (fast and tight: residuals ~1e-9 N)."""
-    scale = 1.0 + float(np.abs(p.inner_force_n).sum() + np.abs(p.outer_force_n).sum())
-    rough = least_squares(
-        lambda u: _ring_residual(u, p) / scale,
-        _initial_guess_um(p),
-        method="lm",
-        xtol=1e-6,
-        ftol=1e-6,
-        gtol=1e-10,
-        max_nfev=200,
-    )
-    inner_xy = rough.x[:2] * 1e-6
-    outer_xy = rough.x[2:] * 1e-6
-    psi = np.asarray(p.ball_angles_rad, dtype=float)
-    e = np.stack([np.cos(psi), np.sin(psi)], axis=1)
-    push = p.centrifugal_n + e @ p.ball_weight_n
-    r_mid = 0.5 * (p.inner_race_radius_m + p.outer_race_radius_m)
-    radii = np.einsum("ij,ij->i", _balls(inner_xy, outer_xy, p), e)
-    u0 = np.concatenate([rough.x, (radii - r_mid) * 1e6])
-    sol = least_squares(
+def _joint_solve(p: StaticProblem, u0, e, push, r_mid, scale):
+    return least_squares(
         lambda u: _joint_residual(u, p, e, push, r_mid) / scale,
         u0,
         method="lm",
@@ -170,11 +147,43 @@ def solve_static(p: StaticProblem) -> StaticSolution:
         x_scale="jac",
         max_nfev=500,
     )
+
+
+def solve_static(p: StaticProblem) -> StaticSolution:
+    """Ring offsets and ball positions in static equilibrium (residuals ~1e-9 N).
+
+    All of it at once by Levenberg-Marquardt, from the rings' estimate with every ball on
+    the outer race under its centrifugal force; should that not converge, first the rings'
+    balance with each ball's own balance nested inside (robust from any start), then all
+    of it at once from there."""
+    scale = 1.0 + float(np.abs(p.inner_force_n).sum() + np.abs(p.outer_force_n).sum())
+    psi = np.asarray(p.ball_angles_rad, dtype=float)
+    e = np.stack([np.cos(psi), np.sin(psi)], axis=1)
+    push = p.centrifugal_n + e @ p.ball_weight_n
+    r_mid = 0.5 * (p.inner_race_radius_m + p.outer_race_radius_m)
+    rings = _initial_guess_um(p)
+    seat = (np.maximum(push, 1e-3) / p.outer_hertz_n_m15) ** (2 / 3)
+    on_outer = p.outer_race_radius_m - p.ball_radius_m + seat + e @ (rings[2:] * 1e-6)
+    sol = _joint_solve(p, np.concatenate([rings, (on_outer - r_mid) * 1e6]), e, push, r_mid, scale)
+    residual = float(np.max(np.abs(_joint_residual(sol.x, p, e, push, r_mid))))
+    if residual > 1e-6 * scale:
+        rough = least_squares(
+            lambda u: _ring_residual(u, p) / scale,
+            rings,
+            method="lm",
+            xtol=1e-6,
+            ftol=1e-6,
+            gtol=1e-10,
+            max_nfev=200,
+        )
+        radii = np.einsum("ij,ij->i", _balls(rough.x[:2] * 1e-6, rough.x[2:] * 1e-6, p), e)
+        u0 = np.concatenate([rough.x, (radii - r_mid) * 1e6])
+        sol = _joint_solve(p, u0, e, push, r_mid, scale)
+        residual = float(np.max(np.abs(_joint_residual(sol.x, p, e, push, r_mid))))
     inner_xy = sol.x[:2] * 1e-6
     outer_xy = sol.x[2:4] * 1e-6
     balls = (r_mid + sol.x[4:] * 1e-6)[:, None] * e
     qi, qo, _, _ = _contacts(balls, inner_xy, outer_xy, p)
-    residual = float(np.max(np.abs(_joint_residual(sol.x, p, e, push, r_mid))))
     return StaticSolution(inner_xy, outer_xy, balls, qi, qo, residual)
 
 
