@@ -579,25 +579,7 @@ def build_tables(plan, records: dict[str, RunRecord]) -> tuple[pd.DataFrame, pd.
                     "sensitivity": "none",
                     "axis": axis,
                     "sensor_mounting": SENSOR_MOUNTING.get(body, "none"),
-                    **{
-                        k: row[k]
-                        for k in (
-                            "speed_rpm",
-                            "speed_profile",
-                            "load",
-                            "load_unit",
-                            "fault_size_mm",
-                            "bearing_model",
-                            "bpfo",
-                            "bpfi",
-                            "bsf",
-                            "ftf",
-                            "repetition",
-                            "fault_detail",
-                            "seed",
-                            "duration_s",
-                        )
-                    },
+                    **{k: row[k] for k in _RUN_COLUMNS_PER_SIGNAL},
                     **{k: row[k] for k in extra_label},
                     **{c: row[c] for c in swept},
                 }
@@ -605,6 +587,25 @@ def build_tables(plan, records: dict[str, RunRecord]) -> tuple[pd.DataFrame, pd.
     runs = pd.DataFrame(run_rows)
     signals = pd.DataFrame(signal_rows, columns=_signal_columns(plan, extra_label))
     return runs, signals
+
+
+# Columns of the runs table repeated on each of its signals' rows.
+_RUN_COLUMNS_PER_SIGNAL = (
+    "speed_rpm",
+    "speed_profile",
+    "load",
+    "load_unit",
+    "fault_size_mm",
+    "bearing_model",
+    "bpfo",
+    "bpfi",
+    "bsf",
+    "ftf",
+    "repetition",
+    "fault_detail",
+    "seed",
+    "duration_s",
+)
 
 
 def _signal_columns(plan, extra_label) -> list[str]:
@@ -628,20 +629,7 @@ def _signal_columns(plan, extra_label) -> list[str]:
         "sensitivity",
         "axis",
         "sensor_mounting",
-        "speed_rpm",
-        "speed_profile",
-        "load",
-        "load_unit",
-        "fault_size_mm",
-        "bearing_model",
-        "bpfo",
-        "bpfi",
-        "bsf",
-        "ftf",
-        "repetition",
-        "fault_detail",
-        "seed",
-        "duration_s",
+        *_RUN_COLUMNS_PER_SIGNAL,
         *extra_label,
         *map(column_name, plan.paths),
     ]
