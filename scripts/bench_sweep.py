@@ -93,7 +93,7 @@ def main() -> None:
     ap.add_argument("--fs", type=float, default=100_000.0, help="sample rate, Hz")
     ap.add_argument("--jobs", type=int, default=2, help="workers of the RSS sweep")
     ap.add_argument(
-        "--throughput-runs", type=int, default=24, help="runs of each throughput sweep (0: skip)"
+        "--throughput-runs", type=int, default=60, help="runs of each throughput sweep (0: skip)"
     )
     ap.add_argument("--skip-rss", action="store_true", help="only the throughput part")
     ap.add_argument("--tmp", default=None, help="directory for the outputs")
