@@ -241,3 +241,36 @@ def test_paper_local_defect_case():
     period = int(round(FS / (Z * fc)))
     mins = [e[k : k + period].min() for k in range(0, e.size - period, period)]
     assert np.median(mins) > 0.1 * e.mean()
+
+
+@pytest.mark.parametrize("order, amplitude_um", [(9, 2.0), (11, 2.0), (19, 0.2)])
+def test_outer_race_waviness_lines_sit_on_the_cage_lattice(order, amplitude_um, healthy):
+    """O6's exact statement for the fixed outer race: under a fixed load any order gives
+    lines only at multiples of Z fc, and unequal ball spacing (the pockets' play) adds small
+    sidebands at multiples of fc. Below 15 kHz, under the balls' radial modes (20-40 kHz,
+    which every contact disturbance rings chaotically), every line the waviness adds (10x
+    the healthy spectrum and > 1 m/s^2) must lie within 1.5 bins of a multiple of the
+    simulated fc; the strongest on a multiple of Z fc, and those off the Z fc lattice at
+    least 20 dB below it. (Orders away from qZ +- 1 at a large amplitude drive the ring
+    resonances nonlinearly: hence 0.2 um for k = 19.)"""
+    x, fc = _run(
+        [
+            {
+                "kind": "waviness",
+                "surface": "outer_race",
+                "amplitude_um": amplitude_um,
+                "order": order,
+            }
+        ]
+    )
+    f, lines = _new_lines(x, healthy[0], 10.0)
+    lines = [(fl, a) for fl, a in lines if fl < 15_000]
+    assert lines, "the waviness adds no line below 15 kHz"
+    tol = 1.5 * f[1]
+    cage_lattice = [m * fc for m in range(1, 80)]
+    ball_pass = [q * Z * fc for q in range(1, 8)]
+    assert _off_lattice(lines, cage_lattice, tol) == []
+    main_f, main_a = max(lines, key=lambda line: line[1])
+    assert min(abs(main_f - b) for b in ball_pass) <= tol
+    for fl, a in _off_lattice(lines, ball_pass, tol):
+        assert a < 0.1 * main_a, f"{fl:.0f} Hz at {a:.2f} against {main_a:.2f} m/s^2"
