@@ -6,6 +6,7 @@ A channel is ``<body>.<quantity>``. Each maps to an observable of the integrator
 
 from __future__ import annotations
 
+import math
 import re
 from typing import NamedTuple
 
@@ -14,6 +15,7 @@ from .layout import (
     CONTACT_CAGE,
     CONTACT_INNER,
     CONTACT_OUTER,
+    FIRST_BALL_BODY,
     INNER_RING,
     N_CONTACT_COLUMNS,
     OUTER_RING,
@@ -48,7 +50,7 @@ def parse_channel(name: str) -> Channel:
     """Validate a channel name (``ValueError`` lists the allowed forms)."""
     allowed = (
         "outer_ring.accel_x|accel_y|disp_x|disp_y, inner_ring.accel_x|accel_y|disp_x|"
-        "disp_y, cage.speed_hz, ball<j>.inner_force_n|outer_force_n|cage_force_n"
+        "disp_y, cage.speed_hz, ball<j>.inner_force_n|outer_force_n|cage_force_n|spin_hz"
     )
     body, _, quantity = name.partition(".")
     if body in ("outer_ring", "inner_ring") and quantity in _RING_QUANTITIES:
@@ -59,6 +61,8 @@ def parse_channel(name: str) -> Channel:
     match = _BALL.match(name)
     if match and match.group(2) in _BALL_QUANTITIES:
         return Channel(name, "force", "N", "radial", f"ball{match.group(1)}")
+    if match and match.group(2) == "spin_hz":
+        return Channel(name, "speed", "Hz", "none", f"ball{match.group(1)}")
     raise ValueError(f"unknown channel {name!r}; allowed: {allowed}")
 
 
@@ -73,11 +77,13 @@ def observable(name: str, layout: StateLayout) -> tuple[int, int, float]:
             return DERIVATIVE, layout.vel(b, k), 1.0
         return STATE, layout.pos(b, k), 1.0
     if name == "cage.speed_hz":
-        return STATE, layout.vel(CAGE, 2), 1.0 / (2 * 3.141592653589793)
+        return STATE, layout.vel(CAGE, 2), 1.0 / (2 * math.pi)
     match = _BALL.match(name)
     if match:
         j = int(match.group(1))
         if j >= layout.n_balls:
             raise ValueError(f"channel {name!r}: the bearing has balls 0..{layout.n_balls - 1}")
+        if match.group(2) == "spin_hz":  # absolute spin (negative: against the orbit)
+            return STATE, layout.vel(FIRST_BALL_BODY + j, 2), 1.0 / (2 * math.pi)
         return CONTACT, j * N_CONTACT_COLUMNS + _BALL_QUANTITIES[match.group(2)], 1.0
     raise ValueError(f"unknown channel {name!r}")

@@ -216,6 +216,7 @@ class StructureSpec(_Model):
 CHANNEL_HELP = (
     "outer_ring.accel_x|y, inner_ring.accel_x|y (m/s^2), outer_ring.disp_x|y, "
     "inner_ring.disp_x|y (m), cage.speed_hz, ball<j>.inner_force_n|outer_force_n|cage_force_n"
+    " (N), ball<j>.spin_hz (absolute spin, Hz)"
 )
 
 

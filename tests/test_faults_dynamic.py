@@ -274,3 +274,79 @@ def test_outer_race_waviness_lines_sit_on_the_cage_lattice(order, amplitude_um, 
     assert min(abs(main_f - b) for b in ball_pass) <= tol
     for fl, a in _off_lattice(lines, ball_pass, tol):
         assert a < 0.1 * main_a, f"{fl:.0f} Hz at {a:.2f} against {main_a:.2f} m/s^2"
+
+
+def _run_with_spin(faults):
+    """Like ``_run``, also returning the simulated spin of ball 0 relative to the cage."""
+    sc = scenario_from_dict(
+        {
+            "bearing": "6003",
+            "operating": {
+                "shaft_speed_hz": SHAFT,
+                "radial_load_n": 200.0,
+                "gravity": {"enabled": False},
+            },
+            "faults": faults,
+            "sensor": {"sample_rate_hz": FS, "channels": ["outer_ring.accel_y", "ball0.spin_hz"]},
+            "simulation": {"duration_s": 0.1, "warmup_s": 0.02},
+        }
+    )
+    r = simulate(sc)
+    fc = r.diagnostics.mean_cage_speed_hz
+    # absolute spin runs against the orbit: relative to the cage it is |spin| + fc (O7)
+    return r.signals["outer_ring.accel_y"], fc, abs(r.signals["ball0.spin_hz"].mean()) + fc
+
+
+@pytest.mark.parametrize("order", [2, 4])
+def test_ball_waviness_even_order_lines_at_k_fb_with_cage_sidebands(order, healthy):
+    """O6, balls: an even order k on a ball changes its diameter k times per turn relative
+    to the line of centres, so it excites k f_b (f_b: the simulated spin relative to the
+    cage), with sidebands m f_c from its passage through the load zone once per cage turn
+    (O6 lists k = 2: 2579.9 and 3012.8 Hz, k = 4: 5376.3 and 5809.2 Hz, i.e. k f_b -+ f_c;
+    the exact statement is k f_b + m f_c for any m, as the load-zone passage is a sharp,
+    harmonic-rich modulation). One wavy ball (0.2 um): every line it adds below 12 kHz (10x
+    healthy, > 0.3 m/s^2) must lie within one bin of |n k f_b + m f_c| (n = 1, 2, |m| <=
+    30: the lattice covers a fifth of the band, so 10-20 lines landing on it by chance is
+    out of the question), and the strongest within one f_c of k f_b."""
+    x, fc, fb = _run_with_spin(
+        [
+            {
+                "kind": "waviness",
+                "surface": "ball",
+                "ball_index": 0,
+                "amplitude_um": 0.2,
+                "order": order,
+            }
+        ]
+    )
+    f, s = amplitude_spectrum(x, FS)
+    _, sh = amplitude_spectrum(healthy[0], FS)
+    top = int(np.searchsorted(f, 12_000))
+    lines = [
+        (f[i], s[i])
+        for i in range(2, top)
+        if s[i] == s[i - 2 : i + 3].max() and s[i] > 10 * sh[i - 2 : i + 3].max() and s[i] > 0.3
+    ]
+    assert lines, "the waviness adds no line"
+    lattice = [abs(n * order * fb + m * fc) for n in (1, 2) for m in range(-30, 31)]
+    assert _off_lattice(lines, lattice, f[1]) == []
+    main_f, _ = max(lines, key=lambda line: line[1])
+    assert abs(main_f - order * fb) <= fc + 1.5 * f[1]
+
+
+def test_ball_waviness_odd_order_adds_nothing(healthy):
+    """O6: odd ball orders leave the ball's diameter constant, so they give no radial
+    vibration. Order 3 at the amplitude that makes order 2 add a 1.7 m/s^2 line (0.2 um)
+    must add no line 10x over healthy above 0.3 m/s^2 below 12 kHz."""
+    x, _, _ = _run_with_spin(
+        [{"kind": "waviness", "surface": "ball", "ball_index": 0, "amplitude_um": 0.2, "order": 3}]
+    )
+    f, s = amplitude_spectrum(x, FS)
+    _, sh = amplitude_spectrum(healthy[0], FS)
+    top = int(np.searchsorted(f, 12_000))
+    added = [
+        (f[i], s[i])
+        for i in range(2, top)
+        if s[i] == s[i - 2 : i + 3].max() and s[i] > 10 * sh[i - 2 : i + 3].max() and s[i] > 0.3
+    ]
+    assert added == []
