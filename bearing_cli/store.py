@@ -137,7 +137,7 @@ def lock_path(output: Path) -> Path:
     return output.with_name(output.name + ".lock")
 
 
-def _utc_now() -> str:
+def utc_now() -> str:
     return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
 
 
@@ -214,7 +214,7 @@ class OutputLock:
                 ) from None
             raise StoreError(f"{self.path}: cannot lock: {exc.strerror}") from None
         os.ftruncate(fd, 0)
-        os.pwrite(fd, f"pid {os.getpid()} since {_utc_now()}\n".encode(), 0)
+        os.pwrite(fd, f"pid {os.getpid()} since {utc_now()}\n".encode(), 0)
         self._fd = fd
         return self
 
@@ -253,15 +253,8 @@ def versions() -> dict[str, str]:
     return out
 
 
-def _fsync_dir(path: Path) -> None:
-    fd = os.open(path, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-
-
-def _fsync_file(path: Path) -> None:
+def fsync_path(path: Path) -> None:
+    """Flush a file's or a directory's data (a rename is durable once its directory is)."""
     fd = os.open(path, os.O_RDONLY)
     try:
         os.fsync(fd)
@@ -270,9 +263,9 @@ def _fsync_file(path: Path) -> None:
 
 
 def _atomic_publish(tmp: Path, final: Path) -> None:
-    _fsync_file(tmp)
+    fsync_path(tmp)
     os.replace(tmp, final)
-    _fsync_dir(final.parent if str(final.parent) else Path("."))
+    fsync_path(final.parent if str(final.parent) else Path("."))
 
 
 def _tmp_name(final: Path) -> Path:
@@ -348,7 +341,7 @@ def record_from_result(run, result, wall_time_s: float) -> RunRecord:
         scenario_yaml=run.scenario_yaml(),
         parameters=result.parameters,
         diagnostics=result.diagnostics.to_dict(),
-        computed_utc=_utc_now(),
+        computed_utc=utc_now(),
         bearing_version=versions()["bearing"],
     )
 
@@ -369,7 +362,7 @@ def record_from_failure(run, status: str, error: str, wall_time_s: float, label:
         scenario_yaml=run.scenario_yaml(),
         parameters={"scenario": run.resolved},
         diagnostics={},
-        computed_utc=_utc_now(),
+        computed_utc=utc_now(),
         bearing_version=versions()["bearing"],
     )
 
@@ -720,7 +713,7 @@ def assemble(
             "format": FORMAT,
             "format_version": FORMAT_VERSION,
             "dataset": plan.name,
-            "created_utc": _utc_now(),
+            "created_utc": utc_now(),
             "command": command,
             "source": plan.source,
             "config_sha256": plan.config_sha256,

@@ -118,7 +118,7 @@ def make_dataset(path: Path, n_runs: int, duration_s: float) -> float:
             scenario_yaml=run.scenario_yaml(),
             parameters={"scenario": run.resolved},
             diagnostics={},
-            computed_utc=store._utc_now(),
+            computed_utc=store.utc_now(),
             bearing_version=versions,
         )
         store.write_part(path, record, signals)

@@ -146,18 +146,18 @@ def test_zero_size_defect_is_the_healthy_signal(healthy):
 
 
 # --- waviness selection rules (O6) ------------------------------------------------------
-def _new_lines(x, healthy_x, factor):
+def _new_lines(x, healthy_x, factor, floor=1.0, top_hz=0.8 * FS / 2):
     """Spectral peaks (local maxima over +-2 bins) standing ``factor`` above the healthy
-    spectrum (its largest value within +-2 bins) and above 1 m/s^2, below 40 kHz (the FIR's
-    flat band): lines the fault adds."""
+    spectrum (its largest value within +-2 bins) and above ``floor`` (m/s^2), below
+    ``top_hz`` (default 40 kHz, the FIR's flat band): lines the fault adds."""
     f, s = amplitude_spectrum(x, FS)
     _, sh = amplitude_spectrum(healthy_x, FS)
     out = []
-    # only the certified band: the anti-alias FIR rolls off above 0.84 x Nyquist (42 kHz)
-    top = int(np.searchsorted(f, 0.8 * FS / 2))
+    top = int(np.searchsorted(f, top_hz))
     for i in range(2, min(len(s) - 2, top)):
-        if s[i] == s[i - 2 : i + 3].max() and s[i] > factor * sh[i - 2 : i + 3].max() and s[i] > 1:
-            out.append((f[i], s[i]))
+        if s[i] == s[i - 2 : i + 3].max() and s[i] > factor * sh[i - 2 : i + 3].max():
+            if s[i] > floor:
+                out.append((f[i], s[i]))
     return f, out
 
 
@@ -319,14 +319,7 @@ def test_ball_waviness_even_order_lines_at_k_fb_with_cage_sidebands(order, healt
             }
         ]
     )
-    f, s = amplitude_spectrum(x, FS)
-    _, sh = amplitude_spectrum(healthy[0], FS)
-    top = int(np.searchsorted(f, 12_000))
-    lines = [
-        (f[i], s[i])
-        for i in range(2, top)
-        if s[i] == s[i - 2 : i + 3].max() and s[i] > 10 * sh[i - 2 : i + 3].max() and s[i] > 0.3
-    ]
+    f, lines = _new_lines(x, healthy[0], 10.0, floor=0.3, top_hz=12_000)
     assert lines, "the waviness adds no line"
     lattice = [abs(n * order * fb + m * fc) for n in (1, 2) for m in range(-30, 31)]
     assert _off_lattice(lines, lattice, f[1]) == []
@@ -341,12 +334,5 @@ def test_ball_waviness_odd_order_adds_nothing(healthy):
     x, _, _ = _run_with_spin(
         [{"kind": "waviness", "surface": "ball", "ball_index": 0, "amplitude_um": 0.2, "order": 3}]
     )
-    f, s = amplitude_spectrum(x, FS)
-    _, sh = amplitude_spectrum(healthy[0], FS)
-    top = int(np.searchsorted(f, 12_000))
-    added = [
-        (f[i], s[i])
-        for i in range(2, top)
-        if s[i] == s[i - 2 : i + 3].max() and s[i] > 10 * sh[i - 2 : i + 3].max() and s[i] > 0.3
-    ]
+    _, added = _new_lines(x, healthy[0], 10.0, floor=0.3, top_hz=12_000)
     assert added == []

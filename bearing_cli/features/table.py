@@ -30,7 +30,6 @@ the mutual information with the label (equal-frequency bins).
 from __future__ import annotations
 
 import contextlib
-import datetime as _dt
 import json
 import os
 import shutil
@@ -217,18 +216,6 @@ def read_feature_group(path: str | Path) -> StoredFeatures | None:
         return None
 
 
-def _utc_now() -> str:
-    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
-
-
-def _fsync(path: Path) -> None:
-    fd = os.open(path, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-
-
 def write_feature_group(
     path: str | Path, values: pd.DataFrame, fingerprints: dict[str, str], config: FeatureConfig
 ) -> None:
@@ -263,15 +250,15 @@ def write_feature_group(
                     "feature_set_version": FEATURE_SET_VERSION,
                     "config_digest": config.digest,
                     "config": json.dumps(config.to_dict(), sort_keys=True),
-                    "computed_utc": _utc_now(),
+                    "computed_utc": store.utc_now(),
                     "bearing_version": store.versions()["bearing"],
                     "n_runs": len(ids),
                     "n_columns": len(values.columns),
                 }
             )
-        _fsync(tmp)
+        store.fsync_path(tmp)
         os.replace(tmp, path)
-        _fsync(path.parent if str(path.parent) else Path("."))
+        store.fsync_path(path.parent if str(path.parent) else Path("."))
     except BaseException:
         with contextlib.suppress(OSError):
             tmp.unlink()
