@@ -7,8 +7,10 @@ in ``_COMMAND_MODULES``.
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import sys
+import time
 from pathlib import Path
 
 import typer
@@ -29,6 +31,33 @@ def fail(message: str, code: int = EXIT_BAD_INPUT) -> None:
     raise typer.Exit(code)
 
 
+@contextlib.contextmanager
+def _progress(task: str):
+    """A progress callback: a rich bar on a terminal, a plain line every 10 s otherwise."""
+    if sys.stderr.isatty():
+        from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+        with Progress(
+            TextColumn("{task.description}"),
+            BarColumn(),
+            TimeRemainingColumn(),
+            transient=True,
+        ) as bar:
+            handle = bar.add_task(task, total=1.0)
+            yield lambda fraction: bar.update(handle, completed=fraction)
+        return
+    started = last = time.monotonic()
+
+    def report(fraction: float) -> None:
+        nonlocal last
+        now = time.monotonic()
+        if now - last >= 10.0:
+            last = now
+            typer.echo(f"{task}: {100 * fraction:.0f} % after {now - started:.0f} s", err=True)
+
+    yield report
+
+
 @app.command()
 def simulate(
     config: Path = typer.Argument(..., help="scenario YAML file"),
@@ -47,7 +76,8 @@ def simulate(
     except (ScenarioError, store.StoreError) as exc:
         fail(str(exc))
     try:
-        result = run_simulation(scenario, scenario_yaml=config.read_text())
+        with _progress(f"simulating {scenario.simulation.duration_s:g} s") as report:
+            result = run_simulation(scenario, scenario_yaml=config.read_text(), progress=report)
     except ScenarioError as exc:  # refused by the model (e.g. loads beyond its range)
         fail(f"{config}: {exc}")
     except SimulationError as exc:

@@ -203,7 +203,8 @@ def integrate(
             status = TOO_MANY_STEPS
             stats[T_FAIL] = t
             break
-        if t + h > t_end:
+        final = t + h >= t_end
+        if final:
             h = t_end - t
         for i in range(n):
             y_stage[i] = y[i] + h * A21 * k1[i]
@@ -244,13 +245,14 @@ def integrate(
             continue
 
         if en <= 1.0:
-            # accepted: record every sample instant in (t, t + h]
+            # accepted: record every sample instant in (t, t + h] (on the final step all
+            # that remain: t + h may round below t_end)
             while next_rec < n_record:
                 t_rec = record_t0 + next_rec * record_dt
-                if t_rec > t + h:
+                if t_rec > t + h and not final:
                     break
                 if t_rec >= t:
-                    theta = (t_rec - t) / h
+                    theta = min(1.0, (t_rec - t) / h)
                     if _record(
                         t,
                         y,

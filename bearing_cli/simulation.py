@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -49,6 +50,8 @@ TRACTION_MIN_SPEED_M_S = 0.01
 # (4.2 GPa) corresponds to about 0.008 Dw on these bearings; beyond 0.02 Dw the contact is
 # plastic and Hertz theory no longer applies.
 MAX_ELASTIC_DEFLECTION = 0.02
+# The integrator runs in pieces of this many simulated seconds (progress reports).
+CHUNK_S = 0.05
 
 
 def _hertz_deflection(load_n: float, k_hertz: float) -> float:
@@ -332,42 +335,71 @@ def integrate_model(
     obs_kind: np.ndarray,
     obs_index: np.ndarray,
     t0: float = 0.0,
+    progress: Callable[[float], None] | None = None,
 ) -> RawRecord:
-    """Run the compiled integrator on ``model`` from ``t0`` to ``t_end``."""
+    """Run the compiled integrator on ``model`` from ``t0`` to ``t_end``.
+
+    The span is integrated in pieces of ``CHUNK_S`` simulated seconds (always the same
+    pieces, so results do not depend on who watches), and ``progress(fraction)`` is called
+    after each."""
     sim = model.scenario.simulation
+    atol, rel = tolerances(model.layout, sim.rtol)
     outer_accel = {model.layout.vel(OUTER_RING, 0), model.layout.vel(OUTER_RING, 1)}
     # only outer-ring accelerations need the right-hand side: evaluate just its forces
     outer_only = all(
         kind == STATE or (kind == DERIVATIVE and int(index) in outer_accel)
         for kind, index in zip(obs_kind, obs_index, strict=True)
     )
-    atol, rel = tolerances(model.layout, sim.rtol)
+    obs_kind = obs_kind.astype(np.int64)
+    obs_index = obs_index.astype(np.int64)
     out = np.zeros((n_record, obs_kind.shape[0]))
     stats = np.zeros(integrator.N_STATS)
-    y_final = np.zeros_like(model.y0)
-    span = t_end - t0
-    status = integrator.integrate(
-        model.y0,
-        t0,
-        t_end,
-        record_t0,
-        record_dt,
-        n_record,
-        model.params,
-        obs_kind.astype(np.int64),
-        obs_index.astype(np.int64),
-        atol,
-        rel,
-        1e-7,
-        sim.max_step_s,
-        1e-13,
-        int(span / 2e-8) + 10_000,
-        out,
-        stats,
-        y_final,
-        outer_only,
-    )
-    return RawRecord(record_t0, record_dt, out, stats, y_final, int(status))
+    stats[integrator.MIN_STEP] = np.inf
+    chunk = np.zeros(integrator.N_STATS)
+    y = model.y0.copy()
+    y_final = np.zeros_like(y)
+    per_chunk = max(1, int(round(CHUNK_S / record_dt)))
+    t, h, done, status = t0, 1e-7, 0, integrator.OK
+    while t < t_end and status == integrator.OK:
+        upto = min(n_record, done + per_chunk)
+        stop = t_end if upto == n_record else record_t0 + (upto - 1) * record_dt
+        chunk[:] = 0.0
+        status = int(
+            integrator.integrate(
+                y,
+                t,
+                stop,
+                record_t0 + done * record_dt,
+                record_dt,
+                upto - done,
+                model.params,
+                obs_kind,
+                obs_index,
+                atol,
+                rel,
+                h,
+                sim.max_step_s,
+                1e-13,
+                int((stop - t) / 2e-8) + 10_000,
+                out[done:upto],
+                chunk,
+                y_final,
+                outer_only,
+            )
+        )
+        for k in (integrator.N_RHS, integrator.N_ACCEPTED, integrator.N_REJECTED):
+            stats[k] += chunk[k]
+        stats[integrator.MIN_STEP] = min(stats[integrator.MIN_STEP], chunk[integrator.MIN_STEP])
+        for k in (integrator.MAX_INNER_CONTACT, integrator.MAX_OUTER_CONTACT):
+            stats[k] = max(stats[k], chunk[k])
+        stats[integrator.H_LAST] = chunk[integrator.H_LAST]
+        stats[integrator.T_FAIL] = chunk[integrator.T_FAIL]
+        y[:] = y_final
+        h = chunk[integrator.H_LAST]
+        t, done = stop, upto
+        if progress is not None:
+            progress(min(1.0, (t - t0) / (t_end - t0)))
+    return RawRecord(record_t0, record_dt, out, stats, y.copy(), status)
 
 
 def _label(scenario: Scenario) -> dict:
@@ -400,15 +432,23 @@ def resolved_parameters(model: Model) -> dict:
     }
 
 
-def simulate(scenario: Scenario, scenario_yaml: str = "") -> SimulationResult:
+def simulate(
+    scenario: Scenario,
+    scenario_yaml: str = "",
+    progress: Callable[[float], None] | None = None,
+) -> SimulationResult:
     """Simulate ``scenario``; raises ``SimulationError`` if the integration diverges and
-    ``ScenarioError`` if the scenario is outside what the model covers."""
+    ``ScenarioError`` if the scenario is outside what the model covers.
+    ``progress(fraction)`` is called as the integration advances."""
     started = time.perf_counter()
-    return simulate_model(build_model(scenario), scenario_yaml, started)
+    return simulate_model(build_model(scenario), scenario_yaml, started, progress)
 
 
 def simulate_model(
-    model: Model, scenario_yaml: str = "", started: float | None = None
+    model: Model,
+    scenario_yaml: str = "",
+    started: float | None = None,
+    progress: Callable[[float], None] | None = None,
 ) -> SimulationResult:
     """Integrate a built ``Model`` and return its record (see ``simulate``)."""
     started = time.perf_counter() if started is None else started
@@ -447,6 +487,7 @@ def simulate_model(
         np.array(kinds),
         np.array(indices),
         t0=t0,
+        progress=progress,
     )
     if raw.status != integrator.OK:
         t_fail = raw.stats[integrator.T_FAIL]

@@ -182,17 +182,24 @@ def test_outer_race_waviness_of_order_z_plus_1_raises_the_z_fc_line(healthy):
 def test_inner_race_waviness_only_at_k_fs_minus_q_z_fc(order, healthy):
     """Rotating inner race of order k: lines only at |n k fs - q Z fc| (O6; n = 1 are the
     rule lines, |n| <= 6 the harmonics the Hertz nonlinearity makes), within 1.5 bins, for
-    every line standing 10x (20 dB) over the healthy spectrum. The O6 line (k = 11:
-    k fs - Z fc = 3665 Hz; k = 7: k fs + Z fc = 5875 Hz) is among them."""
+    every line standing 10x (20 dB) over the healthy spectrum; the pockets' play (unequal
+    ball spacing, O6's caveat) may add cage-rate sidebands (+-m fc, |m| <= 3) of those
+    lines, at least 20 dB under the strongest. The O6 line (k = 11: k fs - Z fc = 3665 Hz;
+    k = 7: k fs + Z fc = 5875 Hz) is among them."""
     x, fc = _run(
         [{"kind": "waviness", "surface": "inner_race", "amplitude_um": 0.5, "order": order}]
     )
     f, lines = _new_lines(x, healthy[0], 10.0)
     lattice = [abs(n * order * SHAFT - q * Z * fc) for n in range(-6, 7) for q in range(-30, 31)]
     assert lines, "the waviness adds no line"
-    assert _off_lattice(lines, lattice, 1.5 * f[1]) == []
+    tol = 1.5 * f[1]
+    off = _off_lattice(lines, lattice, tol)
+    sidebands = [line + m * fc for line in lattice for m in (-3, -2, -1, 1, 2, 3)]
+    assert _off_lattice(off, sidebands, tol) == []
+    strongest = max(a for _, a in lines)
+    assert all(a < 0.1 * strongest for _, a in off), off
     rule = order * SHAFT + (-1 if order == 11 else 1) * Z * fc  # 3665 / 5875 Hz (O6)
-    assert min(abs(fl - rule) for fl, _ in lines) < 1.5 * f[1]
+    assert min(abs(fl - rule) for fl, _ in lines) < tol
 
 
 # --- the paper's two cases ------------------------------------------------------------
@@ -247,12 +254,13 @@ def test_paper_local_defect_case():
 def test_outer_race_waviness_lines_sit_on_the_cage_lattice(order, amplitude_um, healthy):
     """O6's exact statement for the fixed outer race: under a fixed load any order gives
     lines only at multiples of Z fc, and unequal ball spacing (the pockets' play) adds small
-    sidebands at multiples of fc. Below 15 kHz, under the balls' radial modes (20-40 kHz,
-    which every contact disturbance rings chaotically), every line the waviness adds (10x
-    the healthy spectrum and > 1 m/s^2) must lie within 1.5 bins of a multiple of the
-    simulated fc; the strongest on a multiple of Z fc, and those off the Z fc lattice at
-    least 20 dB below it. (Orders away from qZ +- 1 at a large amplitude drive the ring
-    resonances nonlinearly: hence 0.2 um for k = 19.)"""
+    sidebands at multiples of fc. Below 12 kHz, under the inner ring's resonance on the
+    bearing (~13 kHz, O5) and the balls' radial modes (20-40 kHz), which every contact
+    disturbance rings chaotically, every line the waviness adds (10x the healthy spectrum
+    and > 1 m/s^2) must lie within 1.5 bins of a multiple of the simulated fc; the
+    strongest on a multiple of Z fc, and those off the Z fc lattice at least 20 dB below
+    it. (Orders away from qZ +- 1 at a large amplitude drive the ring resonances
+    nonlinearly: hence 0.2 um for k = 19.)"""
     x, fc = _run(
         [
             {
@@ -264,8 +272,8 @@ def test_outer_race_waviness_lines_sit_on_the_cage_lattice(order, amplitude_um, 
         ]
     )
     f, lines = _new_lines(x, healthy[0], 10.0)
-    lines = [(fl, a) for fl, a in lines if fl < 15_000]
-    assert lines, "the waviness adds no line below 15 kHz"
+    lines = [(fl, a) for fl, a in lines if fl < 12_000]
+    assert lines, "the waviness adds no line below 12 kHz"
     tol = 1.5 * f[1]
     cage_lattice = [m * fc for m in range(1, 80)]
     ball_pass = [q * Z * fc for q in range(1, 8)]
