@@ -41,7 +41,9 @@ class SimulationResult:
     ``signals[name]`` is a 1-D float64 array per channel (``channels[name]`` says its
     quantity, unit and axis); ``time_s`` starts at 0 at the end of the warm-up.
     ``label`` uses the bearing-datasets vocabulary (``fault_type``, ``fault_location``,
-    ``fault_detail`` ...); ``parameters`` holds every resolved input in SI units.
+    ``fault_detail`` ...); ``parameters`` holds every resolved input in SI units;
+    ``extras["cage_speed_hz"]`` is the cage speed at the sample rate (a diagnostic trace,
+    not written to datasets).
     """
 
     sample_rate_hz: float

@@ -75,11 +75,12 @@ class Model:
     kinematic_cage_speed_hz: float
 
 
-def _support_arrays(spec, n_dof, body):
+def _support_arrays(spec):
+    """Stiffness and damping of a body's support, per DoF (x, y, rotation)."""
     s = spec.support
     k = [s.stiffness_x_n_per_m, s.stiffness_y_n_per_m, s.stiffness_rot_n_m_per_rad]
     c = [s.damping_x_n_s_per_m, s.damping_y_n_s_per_m, s.damping_rot_n_m_s_per_rad]
-    return 3 * body, np.array(k), np.array(c)
+    return np.array(k), np.array(c)
 
 
 def _kernel_fault_fields(arrays) -> dict:
@@ -133,7 +134,8 @@ def build_model(scenario: Scenario) -> Model:
         m = spec.mass_kg or default.mass_kg
         j = spec.inertia_kg_m2 or default.inertia_kg_m2
         mass[3 * body : 3 * body + 3] = (m, m, j)
-        base, k, c = _support_arrays(spec, nd, body)
+        base = 3 * body
+        k, c = _support_arrays(spec)
         stiffness[base : base + 3] = k
         damping[base : base + 3] = c
     for j in range(z):
@@ -413,7 +415,7 @@ def resolved_parameters(model: Model) -> dict:
     kin = kinematic_frequencies(g, sc.operating.shaft_speed_hz)
     return {
         "scenario": sc.model_dump(mode="json"),
-        "geometry": {k: v for k, v in g.to_dict().items()},
+        "geometry": g.to_dict(),
         "masses_kg": {
             "ball": model.masses.ball.mass_kg,
             "inner_ring": float(model.params.mass[0]),
