@@ -197,10 +197,9 @@ _TYPE_ORDER = ["inner", "outer", "rolling_element", "cage", "unbalance"]
 class FaultArrays:
     """The fault fields of ``kernel.KernelParams`` (see there for their meaning).
 
-    ``edge_gap`` (the gap whose window gates each edge element) and
-    ``edge_hertz_inner_n_m15`` (the inner-race constant of a ball-attached element) are for
-    the kernel change described in ``docs/faults.md``; ``_asdict`` passes on only the fields
-    the kernel's ``KernelParams`` has, so this works before and after that change.
+    ``need_angles`` summarises whether any contact angle is needed; the kernel derives its
+    own per-race flags (``simulation._kernel_fault_fields``), and ``_asdict`` passes on only
+    the fields ``KernelParams`` has.
     """
 
     profile_on: np.ndarray

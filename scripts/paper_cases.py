@@ -1,5 +1,6 @@
-"""Figures of the paper's two cases for docs/faults.md: run both shipped configs (0.1 s
-records) and print the numbers the paper reports next to the simulated ones.
+"""Figures of the paper's two cases for the README ("How close to the paper"): run both
+shipped configs (0.1 s records) and print the numbers the paper reports next to the
+simulated ones.
 
     python scripts/paper_cases.py
 """

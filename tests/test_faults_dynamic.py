@@ -138,7 +138,7 @@ def test_impacts_grow_with_width_and_depth():
 def test_zero_size_defect_is_the_healthy_signal(healthy):
     """Zero width (or depth) leaves the kernel arrays healthy, so the record is the healthy
     one to the last bit. (The limit w -> 0 with edge elements is *not* healthy: the Hertz
-    constant of a small edge circle is well below the race's, see docs/faults.md.)"""
+    constant of a small edge circle is well below the race's; README, Fault models.)"""
     x0, _ = _run([_defect("outer_race", 0.0)])
     np.testing.assert_array_equal(x0, healthy[0])
     x1, _ = _run([_defect("inner_race", 1.0, depth_um=0.0)])
@@ -169,8 +169,9 @@ def _off_lattice(lines, lattice, tol):
 def test_outer_race_waviness_of_order_z_plus_1_raises_the_z_fc_line(healthy):
     """O6: outer-race order k = Z + 1 = 11 gives radial vibration at Z fc. The line at Z x
     simulated fc (within 1.5 bins) must stand 5x above the healthy one (measured: 20 against
-    1.3 m/s^2 at 2 um). The stricter "nothing else" does not hold for the outer race in this
-    model (docs/faults.md): the waviness also raises non-periodic content between the lines."""
+    1.3 m/s^2 at 2 um). The stricter "nothing else" does not hold for the outer race in
+    this model above 12 kHz (README, Fault models); the lattice test below covers the band
+    under it."""
     x, fc = _run([{"kind": "waviness", "surface": "outer_race", "amplitude_um": 2.0, "order": 11}])
     f, s = amplitude_spectrum(x, FS)
     _, sh = amplitude_spectrum(healthy[0], FS)
