@@ -87,7 +87,6 @@ def _kernel_fault_fields(arrays) -> dict:
     """The fault arrays as kernel fields, with what the kernel derives once: which contacts
     need their angles, and the edge elements' direction cosines."""
     fields = arrays._asdict()
-    fields.pop("need_angles", None)
     on = arrays.profile_on
     balls = bool(on[2:].any() or (arrays.gap_surface >= 2).any())
 
