@@ -17,7 +17,6 @@ from .layout import (
     CONTACT_OUTER,
     FIRST_BALL_BODY,
     INNER_RING,
-    N_CONTACT_COLUMNS,
     OUTER_RING,
     StateLayout,
 )
@@ -85,5 +84,5 @@ def observable(name: str, layout: StateLayout) -> tuple[int, int, float]:
             raise ValueError(f"channel {name!r}: the bearing has balls 0..{layout.n_balls - 1}")
         if match.group(2) == "spin_hz":  # absolute spin (negative: against the orbit)
             return STATE, layout.vel(FIRST_BALL_BODY + j, 2), 1.0 / (2 * math.pi)
-        return CONTACT, j * N_CONTACT_COLUMNS + _BALL_QUANTITIES[match.group(2)], 1.0
+        return CONTACT, _BALL_QUANTITIES[match.group(2)] * layout.n_balls + j, 1.0
     raise ValueError(f"unknown channel {name!r}")

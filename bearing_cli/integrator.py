@@ -12,8 +12,8 @@ sec. II.4, code DOPRI5): ``err = ||h sum(e_i k_i) / (atol + rtol max(|y|, |y_new
 grows back by at most ``MAX_GROWTH`` per step.
 
 Observables: ``obs_kind[m]`` 0 reads ``y[obs_index[m]]``, 1 reads ``dydt[obs_index[m]]``,
-2 reads ``contact_out.ravel()[obs_index[m]]``, 3 the largest ``contact_out[:, obs_index[m]]``
-over the balls.
+2 reads ``contacts.ravel()[obs_index[m]]`` (row ``i // Z``, ball ``i % Z`` of the kernel's
+contact output), 3 the largest ``contacts[obs_index[m], :]`` over the balls.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .kernel import CONTACT_INNER, CONTACT_OUTER, N_CONTACT_COLUMNS, rhs
+from .kernel import CONTACT_INNER, CONTACT_OUTER, new_workspace, rhs
 
 # Dormand-Prince 5(4) tableau.
 C2, C3, C4, C5 = 1 / 5, 3 / 10, 4 / 5, 8 / 9
@@ -64,7 +64,20 @@ MAX_INNER_CONTACT, MAX_OUTER_CONTACT = 6, 7
 N_STATS = 8
 
 
-@njit(cache=True)
+# Rows of the integrator's scratch array (``new_scratch``).
+K1, K2, K3, K4, K5, K6, K7, Y, Y_STAGE, Y_NEW, ERR, Y_TMP, DYDT_TMP = range(13)
+N_SCRATCH = 13
+
+
+def new_scratch(n_state: int, n_balls: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The arrays ``integrate`` works in: stage derivatives and states (``N_SCRATCH`` rows),
+    and the kernel's work arrays for the steps and for the recording instants. They are
+    allocated here, outside compiled code, so that the integrator and the kernel run
+    without reference counting (numba's NRT would otherwise wrap every kernel call)."""
+    return np.zeros((N_SCRATCH, n_state)), new_workspace(n_balls), new_workspace(n_balls)
+
+
+@njit(cache=True, _nrt=False)
 def _error_norm(y, y_new, err, atol, rtol):
     total = 0.0
     n = y.shape[0]
@@ -75,7 +88,7 @@ def _error_norm(y, y_new, err, atol, rtol):
     return np.sqrt(total / n)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", _nrt=False)
 def _record(
     t,
     y,
@@ -128,13 +141,17 @@ def _record(
         elif kind == 1:
             out_row[m] = dydt_tmp[i]
         elif kind == 2:
-            out_row[m] = contact_tmp[i // N_CONTACT_COLUMNS, i % N_CONTACT_COLUMNS]
+            z = params.n_balls
+            out_row[m] = contact_tmp[i // z, i % z]
         else:
-            out_row[m] = np.max(contact_tmp[:, i])
+            largest = contact_tmp[i, 0]
+            for j in range(1, params.n_balls):
+                largest = max(largest, contact_tmp[i, j])
+            out_row[m] = largest
     return need_rhs
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def integrate(
     y0,
     t0,
@@ -154,6 +171,9 @@ def integrate(
     out,
     stats,
     y_final,
+    scratch,
+    contact,
+    contact_tmp,
     record_outer_only=False,
 ):
     """Integrate from ``t0`` to ``t_end``; record ``n_record`` rows of observables at
@@ -163,25 +183,17 @@ def integrate(
     last step size, the smallest accepted step and the largest inner and outer contact
     forces at the step ends from ``record_t0`` on; ``y_final`` the final state.
     ``record_outer_only``: the recorded derivatives are outer-ring accelerations only, so
-    the recording evaluates ``rhs(..., outer_only=True)``.
+    the recording evaluates ``rhs(..., outer_only=True)``. ``scratch``, ``contact`` and
+    ``contact_tmp`` come from ``new_scratch``.
     """
     n = y0.shape[0]
     z = params.n_balls
-    contact = np.zeros((z, N_CONTACT_COLUMNS))
-    k1 = np.empty(n)
-    k2 = np.empty(n)
-    k3 = np.empty(n)
-    k4 = np.empty(n)
-    k5 = np.empty(n)
-    k6 = np.empty(n)
-    k7 = np.empty(n)
-    y = y0.copy()
-    y_stage = np.empty(n)
-    y_new = np.empty(n)
-    err = np.empty(n)
-    y_tmp = np.empty(n)
-    dydt_tmp = np.empty(n)
-    contact_tmp = np.zeros((z, N_CONTACT_COLUMNS))
+    k1, k2, k3, k4 = scratch[K1], scratch[K2], scratch[K3], scratch[K4]
+    k5, k6, k7 = scratch[K5], scratch[K6], scratch[K7]
+    y, y_stage, y_new, err = scratch[Y], scratch[Y_STAGE], scratch[Y_NEW], scratch[ERR]
+    y_tmp, dydt_tmp = scratch[Y_TMP], scratch[DYDT_TMP]
+    for i in range(n):
+        y[i] = y0[i]
 
     t = t0
     h = min(h0, h_max)
@@ -282,8 +294,8 @@ def integrate(
             if t >= record_t0:
                 # ``contact`` holds the forces at the step end (the k7 evaluation)
                 for j in range(z):
-                    max_inner = max(max_inner, contact[j, CONTACT_INNER])
-                    max_outer = max(max_outer, contact[j, CONTACT_OUTER])
+                    max_inner = max(max_inner, contact[CONTACT_INNER, j])
+                    max_outer = max(max_outer, contact[CONTACT_OUTER, j])
             n_acc += 1
             if h < min_step and t < t_end:
                 min_step = h

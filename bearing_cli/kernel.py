@@ -2,12 +2,14 @@
 
 State layout (documented here once; ``StateLayout`` gives the indices by name)
 -----------------------------------------------------------------------------
-Bodies, in this order: ``0`` inner ring, ``1`` outer ring, ``2`` cage, ``3 + j`` ball
-``j`` (``j = 0 .. Z-1``). Each body has three planar degrees of freedom ``x, y, phi``
-(metres, metres, radians) in the fixed frame whose origin is the nominal bearing centre,
-so there are ``n_dof = 3 (Z + 3)`` of them (the paper's eq. (1)). The state vector is
-``y = [q, q']``: ``q[3 b + k]`` with ``k = 0, 1, 2`` for x, y, phi of body ``b``, then the
-velocities in the same order from index ``n_dof``.
+Bodies: ``0`` inner ring, ``1`` outer ring, ``2`` cage, ``3 + j`` ball ``j``
+(``j = 0 .. Z-1``). Each body has three planar degrees of freedom ``x, y, phi`` (metres,
+metres, radians) in the fixed frame whose origin is the nominal bearing centre, so there
+are ``n_dof = 3 (Z + 3)`` of them (the paper's eq. (1)). The state vector is
+``y = [q, q']``, the velocities in the same order as the coordinates from index
+``n_dof``. In ``q``, ``q[3 b + k]`` (``k = 0, 1, 2`` for x, y, phi) for the rings and the
+cage (``b < 3``), then the balls coordinate-major: ``q[9 + k Z + j]`` for ball ``j``, so
+every loop over the balls runs over contiguous memory and vectorises.
 
 The inner ring's rotation is prescribed (shaft speed plus a constant acceleration for a
 ramp): its ``phi''`` is set, not computed. Every other DoF obeys
@@ -40,6 +42,15 @@ Surface ``0`` is the outer race (angle in the outer ring's frame), ``1`` the inn
 * stiffness windows (``K`` multiplied by a factor while a contact lies in a window);
 * edge elements: small circles attached to a race (they touch balls) or to a ball (they
   touch the races), for the rounded edges of a local defect.
+
+Evaluation order
+----------------
+``rhs`` works in passes over the balls: the contact angles and surface terms (only when
+a fault needs them), then one branch-free loop per contact type (outer race, inner race,
+pocket) that LLVM turns into SIMD code, then the edge elements (local defects only), and
+finally the sums of the per-ball forces into the accelerations. Per-ball intermediate
+results live in rows of the ``work`` array (``new_workspace``), whose first rows are the
+contact forces and slip ratios the integrator can record.
 """
 
 from __future__ import annotations
@@ -50,23 +61,63 @@ import numpy as np
 from numba import njit
 
 from .layout import (  # noqa: F401  (re-exported: the kernel's indices live there)
+    BALL_SPIN,
+    BALL_VX,
+    BALL_VY,
+    BALL_X,
+    BALL_Y,
     CAGE,
     CONTACT_CAGE,
     CONTACT_INNER,
     CONTACT_OUTER,
+    EDGE_FX,
+    EDGE_FY,
+    EDGE_TORQUE,
     FIRST_BALL,
     FIRST_BALL_BODY,
+    FIRST_BALL_DOF,
     INNER_RACE,
     INNER_RING,
-    N_CONTACT_COLUMNS,
+    INNER_ROWS,
+    N_WORK_ROWS,
     OUTER_RACE,
     OUTER_RING,
+    OUTER_ROWS,
+    POCKET_COS,
+    POCKET_FX,
+    POCKET_FY,
+    POCKET_SIN,
+    POCKET_TORQUE,
+    RACE_ANGLE,
+    RACE_DEV,
+    RACE_FACTOR,
+    RACE_FORCE,
+    RACE_FT,
+    RACE_FX,
+    RACE_FY,
+    RACE_SLIP,
+    RACE_SLOPE_BALL,
+    RACE_SLOPE_RACE,
     SLIP_INNER,
     SLIP_OUTER,
     StateLayout,
+    work_lanes,
 )
 
 TWO_PI = 2.0 * np.pi
+
+
+def new_workspace(n_balls: int) -> np.ndarray:
+    """The ``work`` array ``rhs`` fills (rows in ``layout``): ``work[CONTACT_INNER, j]``,
+    ``work[SLIP_OUTER, j]``... are ball ``j``'s contact forces and slip ratios, the other
+    rows intermediate results. A healthy model never writes the surface rows, so they keep
+    the neutral values set here."""
+    work = np.zeros((N_WORK_ROWS, work_lanes(n_balls)))
+    work[OUTER_ROWS + RACE_FACTOR] = 1.0
+    work[INNER_ROWS + RACE_FACTOR] = 1.0
+    work[BALL_X, n_balls:] = 1.0  # padding lanes: a ball 1 m off centre (finite forces)
+    work[POCKET_COS, n_balls:] = 1.0
+    return work
 
 
 class KernelParams(NamedTuple):
@@ -206,27 +257,106 @@ def _stiffness_factor(p, surface, theta):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _normal_force(k_hertz, delta, delta_rate, chi):
-    """Hertz with Hunt-Crossley damping, never pulling."""
-    f = k_hertz * delta * np.sqrt(delta) * (1.0 + chi * delta_rate)
-    return f if f > 0.0 else 0.0
+def _hertz_hunt_crossley(k_hertz, delta, delta_rate, chi):
+    """Hertz with Hunt-Crossley damping, never pulling, zero when ``delta <= 0`` (written
+    without branches, so loops over the balls vectorise)."""
+    d = max(delta, 0.0)
+    return max(k_hertz * d * np.sqrt(d) * (1.0 + chi * delta_rate), 0.0)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _traction(p, slip, u_sum, normal):
+def _traction(mu_max, s0, min_speed, slip, u_sum, normal):
     """Tangential force on the ball (along +t) opposing the slip, and the slip ratio."""
-    ue = 0.5 * abs(u_sum)
-    if ue < p.traction_min_speed_m_s:
-        ue = p.traction_min_speed_m_s
+    ue = max(0.5 * abs(u_sum), min_speed)
     s = slip / ue
-    s0 = p.traction_slip_ratio
-    return -p.traction_coefficient * normal * s / np.sqrt(s * s + s0 * s0), s
+    return -mu_max * normal * s / np.sqrt(s * s + s0 * s0), s
 
 
-@njit(cache=True, error_model="numpy")
-def rhs(t, y, p, dydt, contact_out, outer_only=False):
-    """Fill ``dydt`` with the time derivative of state ``y``; ``contact_out[j]`` with the
-    inner, outer and pocket normal forces of ball ``j`` (N) and its two slip ratios.
+@njit(cache=True, inline="always", error_model="numpy")
+def _race_contacts(y, work, nd, ring, rows, sign, r_race, k_hertz, rb, chi, mu, s0, v_min):
+    """Hertz, damping and traction of every ball on the race of ``ring`` (its work rows
+    from ``rows``), branch-free over all the work lanes so that the loop vectorises.
+
+    ``n`` points from the ring centre to the ball; ``sign`` is ``+1`` for the outer race
+    (it pushes the ball along ``-n``) and ``-1`` for the inner race (along ``+n``)."""
+    rx, ry = y[ring], y[ring + 1]
+    rvx0, rvy0, rw = y[nd + ring], y[nd + ring + 1], y[nd + ring + 2]
+    # 1-D views indexed by the loop counter alone: provably in range and contiguous, so
+    # the loop vectorises without gathers (the kernel runs without reference counting)
+    bx, by, bvx, bvy, bw = work[BALL_X], work[BALL_Y], work[BALL_VX], work[BALL_VY], work[BALL_SPIN]
+    dev = work[rows + RACE_DEV]
+    slope_race = work[rows + RACE_SLOPE_RACE]
+    slope_ball = work[rows + RACE_SLOPE_BALL]
+    factor = work[rows + RACE_FACTOR]
+    force = work[rows + RACE_FORCE]
+    slip = work[rows + RACE_SLIP]
+    fx = work[rows + RACE_FX]
+    fy = work[rows + RACE_FY]
+    ftan = work[rows + RACE_FT]
+    for j in range(work.shape[1]):
+        dx = bx[j] - rx
+        dy = by[j] - ry
+        d = np.sqrt(dx * dx + dy * dy)
+        inv_d = 1.0 / d
+        nx = dx * inv_d
+        ny = dy * inv_d
+        rvx = bvx[j] - rvx0
+        rvy = bvy[j] - rvy0
+        vt = nx * rvy - ny * rvx  # ball velocity along t = (-n_y, n_x)
+        w_contact = vt * inv_d  # angular rate of the contact point about the ring centre
+        delta = sign * (d - r_race) + rb + dev[j]
+        delta_rate = (
+            sign * (rvx * nx + rvy * ny)
+            - sign * slope_race[j] * (w_contact - rw)
+            + slope_ball[j] * (w_contact - bw[j])
+        )
+        q = _hertz_hunt_crossley(k_hertz * factor[j], delta, delta_rate, chi)
+        u_ball = sign * rb * bw[j]
+        u_race = r_race * rw - vt
+        ft, s = _traction(mu, s0, v_min, u_ball - u_race, u_ball + u_race, q)
+        force[j] = q
+        slip[j] = s if delta > 0.0 else 0.0
+        fx[j] = -sign * q * nx - ft * ny
+        fy[j] = -sign * q * ny + ft * nx
+        ftan[j] = ft
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _pocket_contacts(y, work, nd, rm, clearance, k_hertz, chi):
+    """Ball-pocket contacts, branch-free over all the work lanes so that the loop
+    vectorises. The pocket is a circle of radial play ``clearance`` about its centre on
+    the pitch circle."""
+    cx, cy, cvx, cvy, cw = y[6], y[7], y[nd + 6], y[nd + 7], y[nd + 8]
+    bx, by, bvx, bvy = work[BALL_X], work[BALL_Y], work[BALL_VX], work[BALL_VY]
+    pocket_cos, pocket_sin = work[POCKET_COS], work[POCKET_SIN]
+    force = work[CONTACT_CAGE]
+    fx = work[POCKET_FX]
+    fy = work[POCKET_FY]
+    torque = work[POCKET_TORQUE]
+    for j in range(work.shape[1]):
+        pc = pocket_cos[j]
+        ps = pocket_sin[j]
+        ex = bx[j] - (cx + rm * pc)
+        ey = by[j] - (cy + rm * ps)
+        e = np.sqrt(max(ex * ex + ey * ey, 1e-300))
+        nx = ex / e
+        ny = ey / e
+        pvx = cvx - cw * rm * ps
+        pvy = cvy + cw * rm * pc
+        delta_rate = (bvx[j] - pvx) * nx + (bvy[j] - pvy) * ny
+        q = _hertz_hunt_crossley(k_hertz, e - clearance, delta_rate, chi)
+        force[j] = q
+        fx[j] = q * nx
+        fy[j] = q * ny
+        torque[j] = rm * (pc * q * ny - ps * q * nx)
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def rhs(t, y, p, dydt, work, outer_only=False):
+    """Fill ``dydt`` with the time derivative of state ``y``, and ``work`` (see
+    ``new_workspace``) with every ball's contact forces and slip ratios
+    (``work[CONTACT_INNER, j]``, ``work[CONTACT_OUTER, j]``, ``work[CONTACT_CAGE, j]``,
+    ``work[SLIP_INNER, j]``, ``work[SLIP_OUTER, j]``).
 
     ``outer_only`` computes only the forces on the outer ring (its supports, the outer
     contacts and the edge elements touching the outer race): its accelerations are then
@@ -234,259 +364,257 @@ def rhs(t, y, p, dydt, contact_out, outer_only=False):
     recording instants when only outer-ring accelerations are recorded."""
     z = p.n_balls
     nd = 3 * (z + 3)
+    bx0, by0, bphi0 = FIRST_BALL_DOF, FIRST_BALL_DOF + z, FIRST_BALL_DOF + 2 * z
     rb = p.ball_radius_m
+    ri = p.inner_race_radius_m
+    ro = p.outer_race_radius_m
     chi = p.hunt_crossley_s_m
     acc = dydt[nd:]
     for k in range(nd):
         dydt[k] = y[nd + k]
-        acc[k] = 0.0
     # supports act on the rings and the cage (the balls have none: they ride on contacts)
     for k in range(9):
         acc[k] = -p.support_stiffness[k] * y[k] - p.support_damping[k] * y[nd + k]
     for b in range(3):
         acc[3 * b] += p.mass[3 * b] * p.gravity_x_m_s2
         acc[3 * b + 1] += p.mass[3 * b + 1] * p.gravity_y_m_s2
-    ball_weight_x = p.mass[9] * p.gravity_x_m_s2
-    ball_weight_y = p.mass[9] * p.gravity_y_m_s2
-
-    ix, iy, iphi = y[0], y[1], y[2]
-    ivx, ivy, iw = y[nd], y[nd + 1], y[nd + 2]
-    ox, oy, ophi = y[3], y[4], y[5]
-    ovx, ovy, ow = y[nd + 3], y[nd + 4], y[nd + 5]
-    cx, cy, cphi = y[6], y[7], y[8]
-    cvx, cvy, cw = y[nd + 6], y[nd + 7], y[nd + 8]
-
     acc[0] += p.load_x_n
     acc[1] += p.load_y_n
-    if p.unbalance_n != 0.0:
-        un_angle = iphi + p.unbalance_phase_rad
+    if p.unbalance_n != 0.0 and not outer_only:
+        un_angle = y[2] + p.unbalance_phase_rad
         acc[0] += p.unbalance_n * np.cos(un_angle)
         acc[1] += p.unbalance_n * np.sin(un_angle)
 
-    cos_c = np.cos(cphi)
-    sin_c = np.sin(cphi)
-    ri = p.inner_race_radius_m
-    ro = p.outer_race_radius_m
-    rm = p.pitch_radius_m
-    n_edges = p.edge_body.shape[0]
-    cos_o = 1.0
-    sin_o = 0.0
-    cos_i = 1.0
-    sin_i = 0.0
-    if n_edges > 0:
+    # --- the balls' state and pocket directions into the work lanes ---------------------
+    cos_c = np.cos(y[8])
+    sin_c = np.sin(y[8])
+    for j in range(z):
+        work[BALL_X, j] = y[bx0 + j]
+        work[BALL_Y, j] = y[by0 + j]
+        work[BALL_VX, j] = y[nd + bx0 + j]
+        work[BALL_VY, j] = y[nd + by0 + j]
+        work[BALL_SPIN, j] = y[nd + bphi0 + j]
+        work[POCKET_COS, j] = cos_c * p.pocket_cos[j] - sin_c * p.pocket_sin[j]
+        work[POCKET_SIN, j] = sin_c * p.pocket_cos[j] + cos_c * p.pocket_sin[j]
+
+    # --- surface terms of the race contacts (faults only): angles, deviations, windows --
+    inner_angles = p.inner_angles and not outer_only
+    if p.outer_angles or inner_angles:
+        for j in range(z):
+            # the pocket direction is the reference for the contact angles (no arctan2);
+            # the angle from it needs no unit normal (it is a ratio)
+            pc = work[POCKET_COS, j]
+            ps = work[POCKET_SIN, j]
+            pocket_angle = y[8] + p.pocket_angle_rad[j]
+            bphi = y[bphi0 + j]
+            for inner in (False, True):
+                if inner and not inner_angles or not inner and not p.outer_angles:
+                    continue
+                ring = 3 * (INNER_RING if inner else OUTER_RING)
+                rows = INNER_ROWS if inner else OUTER_ROWS
+                race = INNER_RACE if inner else OUTER_RACE
+                ang = pocket_angle + _angle_from(
+                    pc, ps, y[bx0 + j] - y[ring], y[by0 + j] - y[ring + 1]
+                )
+                work[rows + RACE_ANGLE, j] = ang
+                # a larger outer-race radius opens the contact, a larger inner one closes it
+                dev = 0.0
+                if p.surface_active[race] != 0:
+                    d_race, s_race = surface_deviation(p, race, ang - y[ring + 2])
+                    dev += d_race if inner else -d_race
+                    work[rows + RACE_SLOPE_RACE, j] = s_race
+                if p.surface_active[FIRST_BALL + j] != 0:
+                    # the inner contact lies on the opposite side of the ball
+                    d_ball, s_ball = surface_deviation(
+                        p, FIRST_BALL + j, ang + (np.pi if inner else 0.0) - bphi
+                    )
+                    dev += d_ball
+                    work[rows + RACE_SLOPE_BALL, j] = s_ball
+                work[rows + RACE_DEV, j] = dev
+                work[rows + RACE_FACTOR, j] = _stiffness_factor(p, race, ang - y[ring + 2])
+
+    # --- race and pocket contacts: one vectorised loop each ------------------------------
+    mu = p.traction_coefficient
+    s0 = p.traction_slip_ratio
+    v_min = p.traction_min_speed_m_s
+    _race_contacts(
+        y,
+        work,
+        nd,
+        3 * OUTER_RING,
+        OUTER_ROWS,
+        1.0,
+        ro,
+        p.outer_hertz_n_m15,
+        rb,
+        chi,
+        mu,
+        s0,
+        v_min,
+    )
+    if not outer_only:
+        _race_contacts(
+            y,
+            work,
+            nd,
+            3 * INNER_RING,
+            INNER_ROWS,
+            -1.0,
+            ri,
+            p.inner_hertz_n_m15,
+            rb,
+            chi,
+            mu,
+            s0,
+            v_min,
+        )
+        _pocket_contacts(
+            y,
+            work,
+            nd,
+            p.pitch_radius_m,
+            p.pocket_clearance_m,
+            p.pocket_hertz_n_m15,
+            p.pocket_hunt_crossley_s_m,
+        )
+
+    # --- edge elements of local defects ------------------------------------------------
+    if p.edge_body.shape[0] > 0:
+        ix, iy, iphi = y[0], y[1], y[2]
+        ivx, ivy, iw = y[nd], y[nd + 1], y[nd + 2]
+        ox, oy, ophi = y[3], y[4], y[5]
+        ovx, ovy, ow = y[nd + 3], y[nd + 4], y[nd + 5]
         cos_o = np.cos(ophi)
         sin_o = np.sin(ophi)
         cos_i = np.cos(iphi)
         sin_i = np.sin(iphi)
-    reach_inner_sq = (ri + rb) * (ri + rb)
-
-    for j in range(z):
-        bb = 3 * (3 + j)
-        bx, by, bphi = y[bb], y[bb + 1], y[bb + 2]
-        bvx, bvy, bw = y[nd + bb], y[nd + bb + 1], y[nd + bb + 2]
-        fbx = ball_weight_x
-        fby = ball_weight_y
-        tb = 0.0
-        # pocket direction: also the reference for the contact angles (no arctan2)
-        pc = cos_c * p.pocket_cos[j] - sin_c * p.pocket_sin[j]
-        ps = sin_c * p.pocket_cos[j] + cos_c * p.pocket_sin[j]
-        pocket_angle = cphi + p.pocket_angle_rad[j]
-        ang_o = 0.0
-        ang_i = 0.0
-
-        # --- outer race: n points from the outer ring centre to the ball -------------
-        dx = bx - ox
-        dy = by - oy
-        d = np.sqrt(dx * dx + dy * dy)
-        inv_d = 1.0 / d
-        nx = dx * inv_d
-        ny = dy * inv_d
-        tx = -ny
-        ty = nx
-        rvx = bvx - ovx
-        rvy = bvy - ovy
-        vt = rvx * tx + rvy * ty
-        delta = d + rb - ro
-        delta_rate = rvx * nx + rvy * ny
-        k_o = p.outer_hertz_n_m15
-        if p.outer_angles:
-            ang_o = pocket_angle + _angle_from(pc, ps, nx, ny)
-            if p.surface_active[OUTER_RACE] != 0:
-                dev, slope = surface_deviation(p, OUTER_RACE, ang_o - ophi)
-                delta -= dev
-                delta_rate -= slope * (vt * inv_d - ow)
-            if p.surface_active[FIRST_BALL + j] != 0:
-                devb, slopeb = surface_deviation(p, FIRST_BALL + j, ang_o - bphi)
-                delta += devb
-                delta_rate += slopeb * (vt * inv_d - bw)
-            k_o *= _stiffness_factor(p, OUTER_RACE, ang_o - ophi)
-        q_o = 0.0
-        s_o = 0.0
-        if delta > 0.0:
-            q_o = _normal_force(k_o, delta, delta_rate, chi)
-            u_ball = rb * bw
-            u_race = ro * ow - vt
-            ft, s_o = _traction(p, u_ball - u_race, u_ball + u_race, q_o)
-            fx = -q_o * nx + ft * tx
-            fy = -q_o * ny + ft * ty
-            fbx += fx
-            fby += fy
-            tb += rb * ft
-            acc[3] -= fx
-            acc[4] -= fy
-            acc[5] -= ro * ft
-
-        # --- inner race: n points from the inner ring centre to the ball -------------
-        dx = bx - ix
-        dy = by - iy
-        q_i = 0.0
-        s_i = 0.0
-        # skip the square root for balls clear of the inner race (no deviation tables)
-        if not outer_only and (p.inner_angles or dx * dx + dy * dy < reach_inner_sq):
-            d = np.sqrt(dx * dx + dy * dy)
-            inv_d = 1.0 / d
-            nx = dx * inv_d
-            ny = dy * inv_d
-            tx = -ny
-            ty = nx
-            rvx = bvx - ivx
-            rvy = bvy - ivy
-            vt = rvx * tx + rvy * ty
-            delta = ri + rb - d
-            delta_rate = -(rvx * nx + rvy * ny)
-            k_i = p.inner_hertz_n_m15
-            if p.inner_angles:
-                ang_i = pocket_angle + _angle_from(pc, ps, nx, ny)
-                if p.surface_active[INNER_RACE] != 0:
-                    dev, slope = surface_deviation(p, INNER_RACE, ang_i - iphi)
-                    delta += dev
-                    delta_rate += slope * (vt * inv_d - iw)
-                if p.surface_active[FIRST_BALL + j] != 0:
-                    devb, slopeb = surface_deviation(p, FIRST_BALL + j, ang_i + np.pi - bphi)
-                    delta += devb
-                    delta_rate += slopeb * (vt * inv_d - bw)
-                k_i *= _stiffness_factor(p, INNER_RACE, ang_i - iphi)
-            if delta > 0.0:
-                q_i = _normal_force(k_i, delta, delta_rate, chi)
-                u_ball = -rb * bw
-                u_race = ri * iw - vt
-                ft, s_i = _traction(p, u_ball - u_race, u_ball + u_race, q_i)
-                fx = q_i * nx + ft * tx
-                fy = q_i * ny + ft * ty
-                fbx += fx
-                fby += fy
-                tb -= rb * ft
-                acc[0] -= fx
-                acc[1] -= fy
-                acc[2] -= ri * ft  # reaction torque; the ring's rotation is prescribed
-
-        # --- cage pocket ---------------------------------------------------------------
-        px = cx + rm * pc
-        py = cy + rm * ps
-        ex = bx - px
-        ey = by - py
-        e2 = ex * ex + ey * ey
-        q_c = 0.0
-        if not outer_only and e2 > p.pocket_clearance_m * p.pocket_clearance_m:
-            e = np.sqrt(e2)
-            delta = e - p.pocket_clearance_m
-            nx = ex / e
-            ny = ey / e
-            pvx = cvx - cw * rm * ps
-            pvy = cvy + cw * rm * pc
-            delta_rate = (bvx - pvx) * nx + (bvy - pvy) * ny
-            q_c = _normal_force(p.pocket_hertz_n_m15, delta, delta_rate, p.pocket_hunt_crossley_s_m)
-            fbx -= q_c * nx
-            fby -= q_c * ny
-            acc[6] += q_c * nx
-            acc[7] += q_c * ny
-            acc[8] += rm * (pc * q_c * ny - ps * q_c * nx)
-
-        # --- edge elements of local defects ---------------------------------------------
-        for m in range(n_edges):
-            body = p.edge_body[m]
-            gap = p.edge_gap[m]
-            if body == OUTER_RING or (body == INNER_RING and not outer_only):
-                # an edge element only acts while the ball is over its gap, where the race
-                # surface is cut away (otherwise the contact would count twice)
-                if gap >= 0:
-                    theta = ang_o - ophi if body == OUTER_RING else ang_i - iphi
-                    if not _in_window(theta, p.gap_center_rad[gap], p.gap_half_width_rad[gap]):
-                        continue
-                rx0, ry0 = (ox, oy) if body == OUTER_RING else (ix, iy)
-                cphi, sphi = (cos_o, sin_o) if body == OUTER_RING else (cos_i, sin_i)
-                rc = p.edge_center_radius_m[m]
-                exm = rx0 + rc * (p.edge_cos[m] * cphi - p.edge_sin[m] * sphi)
-                eym = ry0 + rc * (p.edge_sin[m] * cphi + p.edge_cos[m] * sphi)
-                gx = bx - exm
-                gy = by - eym
-                reach = rb + p.edge_radius_m[m]
-                g2 = gx * gx + gy * gy
-                if g2 < reach * reach:
-                    g = np.sqrt(g2)
-                    delta = reach - g
-                    nx = gx / g
-                    ny = gy / g
-                    w0 = ow if body == OUTER_RING else iw
-                    vx0 = (ovx if body == OUTER_RING else ivx) - w0 * (eym - ry0)
-                    vy0 = (ovy if body == OUTER_RING else ivy) + w0 * (exm - rx0)
-                    delta_rate = -((bvx - vx0) * nx + (bvy - vy0) * ny)
-                    q_e = _normal_force(p.edge_hertz_n_m15[m], delta, delta_rate, chi)
-                    fbx += q_e * nx
-                    fby += q_e * ny
-                    base = 3 * body
-                    acc[base] -= q_e * nx
-                    acc[base + 1] -= q_e * ny
-                    acc[base + 2] -= (exm - rx0) * (-q_e * ny) - (eym - ry0) * (-q_e * nx)
-            elif body == FIRST_BALL_BODY + j:
-                # element on this ball: it touches the outer and the inner race
-                a = p.edge_angle_rad[m] + bphi
-                exm = bx + p.edge_center_radius_m[m] * np.cos(a)
-                eym = by + p.edge_center_radius_m[m] * np.sin(a)
-                lever_x = exm - bx
-                lever_y = eym - by
-                evx = bvx - bw * lever_y
-                evy = bvy + bw * lever_x
-                for race in range(1 if outer_only else 2):
+        for j in range(z):
+            bx, by, bphi = y[bx0 + j], y[by0 + j], y[bphi0 + j]
+            bvx, bvy, bw = y[nd + bx0 + j], y[nd + by0 + j], y[nd + bphi0 + j]
+            ang_o = work[OUTER_ROWS + RACE_ANGLE, j]
+            ang_i = work[INNER_ROWS + RACE_ANGLE, j]
+            n_edges = p.edge_body.shape[0]
+            fbx = 0.0
+            fby = 0.0
+            tb = 0.0
+            for m in range(n_edges):
+                body = p.edge_body[m]
+                gap = p.edge_gap[m]
+                if body == OUTER_RING or (body == INNER_RING and not outer_only):
+                    # an edge element only acts while the ball is over its gap, where the race
+                    # surface is cut away (otherwise the contact would count twice)
                     if gap >= 0:
-                        theta = ang_o - bphi if race == 0 else ang_i + np.pi - bphi
+                        theta = ang_o - ophi if body == OUTER_RING else ang_i - iphi
                         if not _in_window(theta, p.gap_center_rad[gap], p.gap_half_width_rad[gap]):
                             continue
-                    rx0, ry0 = (ox, oy) if race == 0 else (ix, iy)
-                    vx0, vy0 = (ovx, ovy) if race == 0 else (ivx, ivy)
-                    gx = exm - rx0
-                    gy = eym - ry0
-                    g = np.sqrt(gx * gx + gy * gy)
-                    nx = gx / g
-                    ny = gy / g
-                    if race == 0:
-                        delta = g + p.edge_radius_m[m] - ro
-                        sign = -1.0  # the outer race pushes the element inwards
-                    else:
-                        delta = ri + p.edge_radius_m[m] - g
-                        sign = 1.0
-                    if delta > 0.0:
-                        delta_rate = -sign * ((evx - vx0) * nx + (evy - vy0) * ny)
-                        k_e = p.edge_hertz_n_m15[m] if race == 0 else p.edge_hertz_inner_n_m15[m]
-                        q_e = _normal_force(k_e, delta, delta_rate, chi)
-                        fx = sign * q_e * nx
-                        fy = sign * q_e * ny
-                        fbx += fx
-                        fby += fy
-                        tb += lever_x * fy - lever_y * fx
-                        base = 3 * (OUTER_RING if race == 0 else INNER_RING)
-                        acc[base] -= fx
-                        acc[base + 1] -= fy
+                    rx0, ry0 = (ox, oy) if body == OUTER_RING else (ix, iy)
+                    cphi, sphi = (cos_o, sin_o) if body == OUTER_RING else (cos_i, sin_i)
+                    rc = p.edge_center_radius_m[m]
+                    exm = rx0 + rc * (p.edge_cos[m] * cphi - p.edge_sin[m] * sphi)
+                    eym = ry0 + rc * (p.edge_sin[m] * cphi + p.edge_cos[m] * sphi)
+                    gx = bx - exm
+                    gy = by - eym
+                    reach = rb + p.edge_radius_m[m]
+                    g2 = gx * gx + gy * gy
+                    if g2 < reach * reach:
+                        g = np.sqrt(g2)
+                        delta = reach - g
+                        nx = gx / g
+                        ny = gy / g
+                        w0 = ow if body == OUTER_RING else iw
+                        vx0 = (ovx if body == OUTER_RING else ivx) - w0 * (eym - ry0)
+                        vy0 = (ovy if body == OUTER_RING else ivy) + w0 * (exm - rx0)
+                        delta_rate = -((bvx - vx0) * nx + (bvy - vy0) * ny)
+                        q_e = _hertz_hunt_crossley(p.edge_hertz_n_m15[m], delta, delta_rate, chi)
+                        fbx += q_e * nx
+                        fby += q_e * ny
+                        base = 3 * body
+                        acc[base] -= q_e * nx
+                        acc[base + 1] -= q_e * ny
+                        acc[base + 2] -= (exm - rx0) * (-q_e * ny) - (eym - ry0) * (-q_e * nx)
+                elif body == FIRST_BALL_BODY + j:
+                    # element on this ball: it touches the outer and the inner race
+                    a = p.edge_angle_rad[m] + bphi
+                    exm = bx + p.edge_center_radius_m[m] * np.cos(a)
+                    eym = by + p.edge_center_radius_m[m] * np.sin(a)
+                    lever_x = exm - bx
+                    lever_y = eym - by
+                    evx = bvx - bw * lever_y
+                    evy = bvy + bw * lever_x
+                    for race in range(1 if outer_only else 2):
+                        if gap >= 0:
+                            theta = ang_o - bphi if race == 0 else ang_i + np.pi - bphi
+                            if not _in_window(
+                                theta, p.gap_center_rad[gap], p.gap_half_width_rad[gap]
+                            ):
+                                continue
+                        rx0, ry0 = (ox, oy) if race == 0 else (ix, iy)
+                        vx0, vy0 = (ovx, ovy) if race == 0 else (ivx, ivy)
+                        gx = exm - rx0
+                        gy = eym - ry0
+                        g = np.sqrt(gx * gx + gy * gy)
+                        nx = gx / g
+                        ny = gy / g
+                        if race == 0:
+                            delta = g + p.edge_radius_m[m] - ro
+                            sign = -1.0  # the outer race pushes the element inwards
+                        else:
+                            delta = ri + p.edge_radius_m[m] - g
+                            sign = 1.0
+                        if delta > 0.0:
+                            delta_rate = -sign * ((evx - vx0) * nx + (evy - vy0) * ny)
+                            k_e = (
+                                p.edge_hertz_n_m15[m] if race == 0 else p.edge_hertz_inner_n_m15[m]
+                            )
+                            q_e = _hertz_hunt_crossley(k_e, delta, delta_rate, chi)
+                            fx = sign * q_e * nx
+                            fy = sign * q_e * ny
+                            fbx += fx
+                            fby += fy
+                            tb += lever_x * fy - lever_y * fx
+                            base = 3 * (OUTER_RING if race == 0 else INNER_RING)
+                            acc[base] -= fx
+                            acc[base + 1] -= fy
 
-        acc[bb] += fbx
-        acc[bb + 1] += fby
-        acc[bb + 2] += tb
-        contact_out[j, CONTACT_INNER] = q_i
-        contact_out[j, CONTACT_OUTER] = q_o
-        contact_out[j, CONTACT_CAGE] = q_c
-        contact_out[j, SLIP_INNER] = s_i
-        contact_out[j, SLIP_OUTER] = s_o
+            work[EDGE_FX, j] = fbx
+            work[EDGE_FY, j] = fby
+            work[EDGE_TORQUE, j] = tb
 
+    # --- sums over the balls: ball accelerations, reactions on the rings and the cage ----
+    for j in range(z):
+        acc[3] -= work[OUTER_ROWS + RACE_FX, j]
+        acc[4] -= work[OUTER_ROWS + RACE_FY, j]
+        acc[5] -= ro * work[OUTER_ROWS + RACE_FT, j]
+    if outer_only:
+        for j in range(z):
+            acc[bx0 + j] = 0.0
+            acc[by0 + j] = 0.0
+            acc[bphi0 + j] = 0.0
+    else:
+        weight_x = p.mass[FIRST_BALL_DOF] * p.gravity_x_m_s2
+        weight_y = p.mass[FIRST_BALL_DOF] * p.gravity_y_m_s2
+        for j in range(z):
+            fx_inner = work[INNER_ROWS + RACE_FX, j]
+            fy_inner = work[INNER_ROWS + RACE_FY, j]
+            fx_pocket = work[POCKET_FX, j]
+            fy_pocket = work[POCKET_FY, j]
+            # the edge rows stay zero without local defects
+            acc[bx0 + j] = (
+                weight_x + work[OUTER_ROWS + RACE_FX, j] + fx_inner - fx_pocket + work[EDGE_FX, j]
+            )
+            acc[by0 + j] = (
+                weight_y + work[OUTER_ROWS + RACE_FY, j] + fy_inner - fy_pocket + work[EDGE_FY, j]
+            )
+            acc[bphi0 + j] = (
+                rb * (work[OUTER_ROWS + RACE_FT, j] - work[INNER_ROWS + RACE_FT, j])
+                + work[EDGE_TORQUE, j]
+            )
+            acc[0] -= fx_inner
+            acc[1] -= fy_inner
+            acc[2] -= ri * work[INNER_ROWS + RACE_FT, j]  # reaction; the rotation is prescribed
+            acc[6] += fx_pocket
+            acc[7] += fy_pocket
+            acc[8] += work[POCKET_TORQUE, j]
     for k in range(nd):
         acc[k] *= p.inv_mass[k]
     acc[2] = p.shaft_accel_rad_s2  # prescribed shaft rotation

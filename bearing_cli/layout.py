@@ -2,6 +2,9 @@
 
 See ``kernel.py`` for the full description of the state: bodies ``0`` inner ring, ``1``
 outer ring, ``2`` cage, ``3 + j`` ball ``j``; three DoFs (x, y, phi) each; ``y = [q, q']``.
+The rings and the cage come first, body by body; the balls follow coordinate by
+coordinate (all x, then all y, then all phi), so the kernel's loops over the balls read
+and write contiguous memory.
 """
 
 from __future__ import annotations
@@ -19,9 +22,52 @@ OUTER_RING = 1
 CAGE = 2
 FIRST_BALL_BODY = 3
 
-# Columns of the per-ball contact output (``contact_out[j, column]``).
-CONTACT_INNER, CONTACT_OUTER, CONTACT_CAGE, SLIP_INNER, SLIP_OUTER = range(5)
-N_CONTACT_COLUMNS = 5
+# Index of the first ball coordinate in q (after the rings and the cage).
+FIRST_BALL_DOF = 9
+
+# Rows of the kernel's per-ball work array (``work[row, j]`` for ball ``j``). Each race
+# contact has a block of rows in the same order (offsets ``RACE_*``); the normal forces
+# and slip ratios are the contact output the integrator can record.
+(
+    RACE_FORCE,  # normal force (N)
+    RACE_SLIP,  # slip ratio
+    RACE_FX,  # force of the race on the ball, x and y (N)
+    RACE_FY,
+    RACE_FT,  # its tangential (traction) component along t = (-n_y, n_x)
+    RACE_DEV,  # change of the deflection from surface deviations (m), when faulty
+    RACE_SLOPE_RACE,  # d(dr)/d(theta) of the race and of the ball there (m/rad)
+    RACE_SLOPE_BALL,
+    RACE_FACTOR,  # stiffness-window factor
+    RACE_ANGLE,  # contact angle in the fixed frame (rad), when faults need it
+) = range(10)
+N_RACE_ROWS = 10
+OUTER_ROWS = 0
+INNER_ROWS = N_RACE_ROWS
+CONTACT_OUTER = OUTER_ROWS + RACE_FORCE
+SLIP_OUTER = OUTER_ROWS + RACE_SLIP
+CONTACT_INNER = INNER_ROWS + RACE_FORCE
+SLIP_INNER = INNER_ROWS + RACE_SLIP
+POCKET_ROWS = 2 * N_RACE_ROWS
+CONTACT_CAGE = POCKET_ROWS  # pocket normal force (N)
+POCKET_FX = POCKET_ROWS + 1  # force of the ball on its pocket, x and y (N)
+POCKET_FY = POCKET_ROWS + 2
+POCKET_TORQUE = POCKET_ROWS + 3  # its moment about the cage centre (N m)
+EDGE_FX = POCKET_ROWS + 4  # forces of edge elements on the ball (N, N m)
+EDGE_FY = POCKET_ROWS + 5
+EDGE_TORQUE = POCKET_ROWS + 6
+# the balls' state, copied from y, and their pocket directions (cos, sin)
+BALL_ROWS = POCKET_ROWS + 7
+BALL_X, BALL_Y, BALL_VX, BALL_VY, BALL_SPIN, POCKET_COS, POCKET_SIN = range(
+    BALL_ROWS, BALL_ROWS + 7
+)
+N_WORK_ROWS = BALL_ROWS + 7
+
+
+def work_lanes(n_balls: int) -> int:
+    """Columns of the work array: the balls padded to whole SIMD vectors of 8 doubles, and
+    at least 16 (LLVM runs a vectorised loop only from 16 iterations on). The padding
+    lanes hold a ball far outside the bearing, so they carry no force."""
+    return max(16, -(-n_balls // 8) * 8)
 
 
 class StateLayout(NamedTuple):
@@ -41,7 +87,9 @@ class StateLayout(NamedTuple):
 
     def pos(self, body: int, k: int) -> int:
         """Index of coordinate ``k`` (0 x, 1 y, 2 phi) of ``body`` in the state."""
-        return 3 * body + k
+        if body < FIRST_BALL_BODY:
+            return 3 * body + k
+        return FIRST_BALL_DOF + k * self.n_balls + body - FIRST_BALL_BODY
 
     def vel(self, body: int, k: int) -> int:
-        return self.n_dof + 3 * body + k
+        return self.n_dof + self.pos(body, k)

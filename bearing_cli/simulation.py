@@ -26,10 +26,10 @@ from .kernel import (
     CAGE,
     FIRST_BALL_BODY,
     INNER_RING,
-    N_CONTACT_COLUMNS,
     OUTER_RING,
     KernelParams,
     StateLayout,
+    new_workspace,
     rhs,
 )
 from .quasistatic import StaticProblem, StaticSolution, StaticSolutionError, solve_static
@@ -132,18 +132,15 @@ def build_model(scenario: Scenario) -> Model:
     for body, (spec, default) in bodies.items():
         m = spec.mass_kg or default.mass_kg
         j = spec.inertia_kg_m2 or default.inertia_kg_m2
-        mass[3 * body : 3 * body + 3] = (m, m, j)
-        base = 3 * body
         k, c = _support_arrays(spec)
-        stiffness[base : base + 3] = k
-        damping[base : base + 3] = c
+        for dof, (mass_dof, k_dof, c_dof) in enumerate(zip((m, m, j), k, c, strict=True)):
+            mass[layout.pos(body, dof)] = mass_dof
+            stiffness[layout.pos(body, dof)] = k_dof
+            damping[layout.pos(body, dof)] = c_dof
+    ball = masses.ball
     for j in range(z):
-        b = FIRST_BALL_BODY + j
-        mass[3 * b : 3 * b + 3] = (
-            masses.ball.mass_kg,
-            masses.ball.mass_kg,
-            masses.ball.inertia_kg_m2,
-        )
+        for dof, mass_dof in enumerate((ball.mass_kg, ball.mass_kg, ball.inertia_kg_m2)):
+            mass[layout.pos(FIRST_BALL_BODY + j, dof)] = mass_dof
     inv_mass = 1.0 / mass
     inv_mass[layout.pos(INNER_RING, 2)] = 0.0  # prescribed rotation
     stiffness[layout.pos(INNER_RING, 2)] = 0.0
@@ -359,6 +356,7 @@ def integrate_model(
     chunk = np.zeros(integrator.N_STATS)
     y = model.y0.copy()
     y_final = np.zeros_like(y)
+    scratch, contact, contact_tmp = integrator.new_scratch(y.shape[0], model.layout.n_balls)
     per_chunk = max(1, int(round(CHUNK_S / record_dt)))
     t, h, done, status = t0, 1e-7, 0, integrator.OK
     while t < t_end and status == integrator.OK:
@@ -385,6 +383,9 @@ def integrate_model(
                 out[done:upto],
                 chunk,
                 y_final,
+                scratch,
+                contact,
+                contact_tmp,
                 outer_only,
             )
         )
@@ -550,7 +551,7 @@ def simulate_model(
 def rhs_python(model: Model):
     """The same right-hand side, un-compiled, as ``f(t, y) -> dydt`` for ``solve_ivp``."""
     dydt = np.zeros(model.layout.n_state)
-    contact = np.zeros((model.layout.n_balls, N_CONTACT_COLUMNS))
+    contact = new_workspace(model.layout.n_balls)
     py_rhs = rhs.py_func
 
     def f(t, y):

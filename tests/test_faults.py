@@ -13,7 +13,7 @@ from bearing_cli import faults as F
 from bearing_cli import kernel, surfaces
 from bearing_cli.geometry import lookup_bearing
 from bearing_cli.hertz import hertz_constant
-from bearing_cli.kernel import CONTACT_INNER, CONTACT_OUTER, FIRST_BALL_BODY, N_CONTACT_COLUMNS
+from bearing_cli.kernel import CONTACT_INNER, CONTACT_OUTER, FIRST_BALL_BODY, new_workspace
 from bearing_cli.scenario import ScenarioError, scenario_from_dict
 
 G = lookup_bearing("6003")
@@ -483,12 +483,13 @@ def _ball0_contacts(model, angle, rho):
     """Radial force on ball 0 (N, outwards positive) and its race contact forces."""
     y = _ball0_state(model, angle, rho)
     dy = np.zeros_like(y)
-    c = np.zeros((model.layout.n_balls, N_CONTACT_COLUMNS))
+    c = new_workspace(model.layout.n_balls)
     kernel.rhs(0.0, y, model.params, dy, c)
-    b = model.layout.vel(FIRST_BALL_BODY, 0)
-    mass = model.params.mass[b - model.layout.n_dof]
-    f = (dy[b] * math.cos(angle) + dy[b + 1] * math.sin(angle)) * mass
-    return f, c[0]
+    bx = model.layout.vel(FIRST_BALL_BODY, 0)
+    by = model.layout.vel(FIRST_BALL_BODY, 1)
+    mass = model.params.mass[bx - model.layout.n_dof]
+    f = (dy[bx] * math.cos(angle) + dy[by] * math.sin(angle)) * mass
+    return f, c[:, 0]
 
 
 def _kernel_drop(model, race):

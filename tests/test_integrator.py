@@ -96,10 +96,10 @@ def test_converges_as_tolerance_tightens(reference):
 def test_rhs_overwrites_its_output():
     """The integrator reuses its stage arrays: the right-hand side must write every entry
     of ``dydt``, whatever the array held before (bit-identical results)."""
-    from bearing_cli.kernel import N_CONTACT_COLUMNS, rhs
+    from bearing_cli.kernel import new_workspace, rhs
 
     model = build_model(make_scenario(operating={"unbalance_n": 10.0}))
-    contact = np.zeros((model.layout.n_balls, N_CONTACT_COLUMNS))
+    contact = new_workspace(model.layout.n_balls)
     clean = np.zeros(model.layout.n_state)
     dirty = np.full(model.layout.n_state, 1e30)
     rhs(0.0, model.y0, model.params, clean, contact)
@@ -144,13 +144,13 @@ def test_outer_only_evaluation_gives_the_outer_ring_exactly(faults):
     """At the recording instants the integrator evaluates only the forces on the outer ring
     when only its accelerations are recorded: they must equal the full right-hand side's
     to the last bit, along a trajectory that crosses defect edges (every 0.1 ms of 3 ms)."""
-    from bearing_cli.kernel import N_CONTACT_COLUMNS, rhs
+    from bearing_cli.kernel import new_workspace, rhs
 
     model = build_model(make_scenario(operating={"unbalance_n": 20.0}, faults=faults))
     lay = model.layout
     idx = np.arange(lay.n_state)
     raw = integrate_model(model, 3e-3, 0.0, 1e-4, 31, np.full(idx.shape, STATE), idx)
-    contact = np.zeros((lay.n_balls, N_CONTACT_COLUMNS))
+    contact = new_workspace(lay.n_balls)
     for y in raw.values:
         full = np.zeros(lay.n_state)
         part = np.zeros(lay.n_state)
