@@ -266,10 +266,15 @@ def _hertz_hunt_crossley(k_hertz, delta, delta_rate, chi):
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _traction(mu_max, s0, min_speed, slip, u_sum, normal):
-    """Tangential force on the ball (along +t) opposing the slip, and the slip ratio."""
+    """Tangential force on the ball (along +t) opposing the slip, and the slip ratio.
+
+    ``mu = mu_max s / sqrt(s^2 + s0^2)`` with ``s = slip / ue`` equals
+    ``mu_max slip / r`` with ``r = sqrt(slip^2 + (s0 ue)^2)``; both results then come
+    from a single division (the kernel's loops are bound by divisions and roots)."""
     ue = max(0.5 * abs(u_sum), min_speed)
-    s = slip / ue
-    return -mu_max * normal * s / np.sqrt(s * s + s0 * s0), s
+    r = np.sqrt(slip * slip + (s0 * ue) * (s0 * ue))
+    inv = 1.0 / (r * ue)
+    return -mu_max * normal * slip * ue * inv, slip * r * inv
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -339,8 +344,9 @@ def _pocket_contacts(y, work, nd, rm, clearance, k_hertz, chi):
         ex = bx[j] - (cx + rm * pc)
         ey = by[j] - (cy + rm * ps)
         e = np.sqrt(max(ex * ex + ey * ey, 1e-300))
-        nx = ex / e
-        ny = ey / e
+        inv_e = 1.0 / e
+        nx = ex * inv_e
+        ny = ey * inv_e
         pvx = cvx - cw * rm * ps
         pvy = cvy + cw * rm * pc
         delta_rate = (bvx[j] - pvx) * nx + (bvy[j] - pvy) * ny
@@ -386,19 +392,21 @@ def rhs(t, y, p, dydt, work, outer_only=False):
         acc[1] += p.unbalance_n * np.sin(un_angle)
 
     # --- the balls' state and pocket directions into the work lanes ---------------------
-    cos_c = np.cos(y[8])
-    sin_c = np.sin(y[8])
+    inner_angles = p.inner_angles and not outer_only
     for j in range(z):
         work[BALL_X, j] = y[bx0 + j]
         work[BALL_Y, j] = y[by0 + j]
         work[BALL_VX, j] = y[nd + bx0 + j]
         work[BALL_VY, j] = y[nd + by0 + j]
         work[BALL_SPIN, j] = y[nd + bphi0 + j]
-        work[POCKET_COS, j] = cos_c * p.pocket_cos[j] - sin_c * p.pocket_sin[j]
-        work[POCKET_SIN, j] = sin_c * p.pocket_cos[j] + cos_c * p.pocket_sin[j]
+    if not outer_only or p.outer_angles:
+        cos_c = np.cos(y[8])
+        sin_c = np.sin(y[8])
+        for j in range(z):
+            work[POCKET_COS, j] = cos_c * p.pocket_cos[j] - sin_c * p.pocket_sin[j]
+            work[POCKET_SIN, j] = sin_c * p.pocket_cos[j] + cos_c * p.pocket_sin[j]
 
     # --- surface terms of the race contacts (faults only): angles, deviations, windows --
-    inner_angles = p.inner_angles and not outer_only
     if p.outer_angles or inner_angles:
         for j in range(z):
             # the pocket direction is the reference for the contact angles (no arctan2);
@@ -581,10 +589,17 @@ def rhs(t, y, p, dydt, work, outer_only=False):
             work[EDGE_TORQUE, j] = tb
 
     # --- sums over the balls: ball accelerations, reactions on the rings and the cage ----
+    # (the sums run in local variables, which stay in registers)
+    fx_outer = 0.0
+    fy_outer = 0.0
+    torque_outer = 0.0
     for j in range(z):
-        acc[3] -= work[OUTER_ROWS + RACE_FX, j]
-        acc[4] -= work[OUTER_ROWS + RACE_FY, j]
-        acc[5] -= ro * work[OUTER_ROWS + RACE_FT, j]
+        fx_outer += work[OUTER_ROWS + RACE_FX, j]
+        fy_outer += work[OUTER_ROWS + RACE_FY, j]
+        torque_outer += work[OUTER_ROWS + RACE_FT, j]
+    acc[3] -= fx_outer
+    acc[4] -= fy_outer
+    acc[5] -= ro * torque_outer
     if outer_only:
         for j in range(z):
             acc[bx0 + j] = 0.0
@@ -593,28 +608,44 @@ def rhs(t, y, p, dydt, work, outer_only=False):
     else:
         weight_x = p.mass[FIRST_BALL_DOF] * p.gravity_x_m_s2
         weight_y = p.mass[FIRST_BALL_DOF] * p.gravity_y_m_s2
+        fx_inner = 0.0
+        fy_inner = 0.0
+        torque_inner = 0.0
+        fx_pocket = 0.0
+        fy_pocket = 0.0
+        torque_pocket = 0.0
         for j in range(z):
-            fx_inner = work[INNER_ROWS + RACE_FX, j]
-            fy_inner = work[INNER_ROWS + RACE_FY, j]
-            fx_pocket = work[POCKET_FX, j]
-            fy_pocket = work[POCKET_FY, j]
             # the edge rows stay zero without local defects
             acc[bx0 + j] = (
-                weight_x + work[OUTER_ROWS + RACE_FX, j] + fx_inner - fx_pocket + work[EDGE_FX, j]
+                weight_x
+                + work[OUTER_ROWS + RACE_FX, j]
+                + work[INNER_ROWS + RACE_FX, j]
+                - work[POCKET_FX, j]
+                + work[EDGE_FX, j]
             )
             acc[by0 + j] = (
-                weight_y + work[OUTER_ROWS + RACE_FY, j] + fy_inner - fy_pocket + work[EDGE_FY, j]
+                weight_y
+                + work[OUTER_ROWS + RACE_FY, j]
+                + work[INNER_ROWS + RACE_FY, j]
+                - work[POCKET_FY, j]
+                + work[EDGE_FY, j]
             )
             acc[bphi0 + j] = (
                 rb * (work[OUTER_ROWS + RACE_FT, j] - work[INNER_ROWS + RACE_FT, j])
                 + work[EDGE_TORQUE, j]
             )
-            acc[0] -= fx_inner
-            acc[1] -= fy_inner
-            acc[2] -= ri * work[INNER_ROWS + RACE_FT, j]  # reaction; the rotation is prescribed
-            acc[6] += fx_pocket
-            acc[7] += fy_pocket
-            acc[8] += work[POCKET_TORQUE, j]
+            fx_inner += work[INNER_ROWS + RACE_FX, j]
+            fy_inner += work[INNER_ROWS + RACE_FY, j]
+            torque_inner += work[INNER_ROWS + RACE_FT, j]
+            fx_pocket += work[POCKET_FX, j]
+            fy_pocket += work[POCKET_FY, j]
+            torque_pocket += work[POCKET_TORQUE, j]
+        acc[0] -= fx_inner
+        acc[1] -= fy_inner
+        acc[2] -= ri * torque_inner  # reaction torque; the rotation is prescribed
+        acc[6] += fx_pocket
+        acc[7] += fy_pocket
+        acc[8] += torque_pocket
     for k in range(nd):
         acc[k] *= p.inv_mass[k]
     acc[2] = p.shaft_accel_rad_s2  # prescribed shaft rotation
