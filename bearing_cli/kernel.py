@@ -61,6 +61,7 @@ import numpy as np
 from numba import njit
 
 from .layout import (  # noqa: F401  (re-exported: the kernel's indices live there)
+    BALL_PHI,
     BALL_SPIN,
     BALL_VX,
     BALL_VY,
@@ -83,6 +84,7 @@ from .layout import (  # noqa: F401  (re-exported: the kernel's indices live the
     OUTER_RACE,
     OUTER_RING,
     OUTER_ROWS,
+    POCKET_ANGLE,
     POCKET_COS,
     POCKET_FX,
     POCKET_FY,
@@ -95,9 +97,12 @@ from .layout import (  # noqa: F401  (re-exported: the kernel's indices live the
     RACE_FT,
     RACE_FX,
     RACE_FY,
+    RACE_SERIES_OK,
     RACE_SLIP,
     RACE_SLOPE_BALL,
     RACE_SLOPE_RACE,
+    RACE_U_BALL,
+    RACE_U_RACE,
     SLIP_INNER,
     SLIP_OUTER,
     StateLayout,
@@ -175,7 +180,6 @@ class KernelParams(NamedTuple):
     edge_hertz_n_m15: np.ndarray  # K against the outer race (race elements: against a ball)
     edge_hertz_inner_n_m15: np.ndarray  # ball elements: K against the inner race
     edge_gap: np.ndarray  # (n_edges,) gap row whose window gates the element; -1: always on
-    surface_active: np.ndarray  # (n_surfaces,) 1 where a profile or a gap applies
     edge_cos: np.ndarray  # cos / sin of edge_angle_rad
     edge_sin: np.ndarray
     outer_angles: bool  # the outer contacts need their angles (a profile, gap or window)
@@ -211,38 +215,38 @@ def _in_window(theta, center, half_width):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def surface_deviation(p, surface, theta):
-    """Radius deviation (m) and its slope (m/rad) of ``surface`` at body-frame ``theta``.
+def _table_position(theta, points_per_rad):
+    """Position in a periodic profile table of body-frame angle ``theta`` (table points,
+    in [0, n))."""
+    return _wrap(theta) * points_per_rad
 
-    Cubic Hermite interpolation in the periodic table, plus the depth of any gap there
-    (a gap removes material: the outer race's radius grows, the others' shrink).
-    """
-    dev = 0.0
-    slope = 0.0
-    if p.profile_on[surface] != 0:
-        n = p.profile_value_m.shape[1]
-        u = _wrap(theta) * p.profile_points_per_rad
-        i = int(u)
-        if i >= n:
-            i = n - 1
-        f = u - i
-        i1 = i + 1 if i + 1 < n else 0
-        step = p.profile_step_rad
-        v0 = p.profile_value_m[surface, i]
-        v1 = p.profile_value_m[surface, i1]
-        s0 = p.profile_slope_m_rad[surface, i] * step
-        s1 = p.profile_slope_m_rad[surface, i1] * step
-        # cubic Hermite in Horner form: v0 + f (s0 + f (c2 + f c3))
-        c2 = 3.0 * (v1 - v0) - 2.0 * s0 - s1
-        c3 = 2.0 * (v0 - v1) + s0 + s1
-        dev = v0 + f * (s0 + f * (c2 + f * c3))
-        slope = (s0 + f * (2.0 * c2 + 3.0 * f * c3)) * p.profile_points_per_rad
-    for g in range(p.gap_surface.shape[0]):
-        if p.gap_surface[g] == surface and _in_window(
-            theta, p.gap_center_rad[g], p.gap_half_width_rad[g]
-        ):
-            dev += p.gap_depth_m[g] if surface == OUTER_RACE else -p.gap_depth_m[g]
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _hermite(p, surface, u):
+    """Radius deviation (m) and slope (m/rad) at table position ``u`` of ``surface``:
+    cubic Hermite interpolation between the table's values and slopes."""
+    n = p.profile_value_m.shape[1]
+    i = min(int(u), n - 1)
+    f = u - i
+    i1 = i + 1 if i + 1 < n else 0
+    step = p.profile_step_rad
+    v0 = p.profile_value_m[surface, i]
+    v1 = p.profile_value_m[surface, i1]
+    s0 = p.profile_slope_m_rad[surface, i] * step
+    s1 = p.profile_slope_m_rad[surface, i1] * step
+    # cubic Hermite in Horner form: v0 + f (s0 + f (c2 + f c3))
+    c2 = 3.0 * (v1 - v0) - 2.0 * s0 - s1
+    c3 = 2.0 * (v0 - v1) + s0 + s1
+    dev = v0 + f * (s0 + f * (c2 + f * c3))
+    slope = (s0 + f * (2.0 * c2 + 3.0 * f * c3)) * p.profile_points_per_rad
     return dev, slope
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def profile_deviation(p, surface, theta):
+    """Radius deviation (m) and its slope (m/rad) of the profile table of ``surface`` at
+    body-frame ``theta``."""
+    return _hermite(p, surface, _table_position(theta, p.profile_points_per_rad))
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -275,6 +279,84 @@ def _traction(mu_max, s0, min_speed, slip, u_sum, normal):
     r = np.sqrt(slip * slip + (s0 * ue) * (s0 * ue))
     inv = 1.0 / (r * ue)
     return -mu_max * normal * slip * ue * inv, slip * r * inv
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _race_surface_terms(p, y, work, z, inner):
+    """Contact angles, surface deviations and stiffness factors of every ball's contact
+    with one race, into its work rows.
+
+    Two passes: the angles and table positions of all lanes in one branch-free loop
+    (vectorised), then the table lookups ball by ball (their data-dependent indices keep
+    LLVM from vectorising them, but each ball's chain is now short and independent, so
+    the processor overlaps them), with the exact angle where the series does not hold,
+    gaps and stiffness windows."""
+    ring = 3 * (INNER_RING if inner else OUTER_RING)
+    rows = INNER_ROWS if inner else OUTER_ROWS
+    race = INNER_RACE if inner else OUTER_RACE
+    rx, ry, rphi = y[ring], y[ring + 1], y[ring + 2]
+    # a larger outer-race radius opens the contact, a larger inner one closes it; the
+    # inner contact lies on the ball's far side
+    race_sign = 1.0 if inner else -1.0
+    ball_side = np.pi if inner else 0.0
+    ppr = p.profile_points_per_rad
+    bx, by, bphi = work[BALL_X], work[BALL_Y], work[BALL_PHI]
+    pocket_cos, pocket_sin, pocket_angle = work[POCKET_COS], work[POCKET_SIN], work[POCKET_ANGLE]
+    angle = work[rows + RACE_ANGLE]
+    u_race = work[rows + RACE_U_RACE]
+    u_ball = work[rows + RACE_U_BALL]
+    series_ok = work[rows + RACE_SERIES_OK]
+    for j in range(work.shape[1]):
+        # the angle from the pocket direction (the series of _angle_from); it needs no
+        # unit normal (it is a ratio)
+        dx = bx[j] - rx
+        dy = by[j] - ry
+        cross = pocket_cos[j] * dy - pocket_sin[j] * dx
+        dot = pocket_cos[j] * dx + pocket_sin[j] * dy
+        x = cross / dot
+        x2 = x * x
+        ang = pocket_angle[j] + x * (1.0 - x2 * (1.0 / 3.0 - x2 * (0.2 - x2 * (1.0 / 7.0))))
+        angle[j] = ang
+        u_race[j] = _table_position(ang - rphi, ppr)
+        u_ball[j] = _table_position(ang + ball_side - bphi[j], ppr)
+        series_ok[j] = 1.0 if (dot > 0.0 and abs(cross) < 0.05 * dot) else 0.0
+    race_profile = p.profile_on[race] != 0
+    n_gaps = p.gap_surface.shape[0]
+    n_windows = p.window_surface.shape[0]
+    for j in range(z):
+        ang = angle[j]
+        if series_ok[j] == 0.0:
+            # far from the pocket centre (large pocket play): the exact angle
+            ang = pocket_angle[j] + _angle_from(
+                pocket_cos[j], pocket_sin[j], bx[j] - rx, by[j] - ry
+            )
+            angle[j] = ang
+            u_race[j] = _table_position(ang - rphi, ppr)
+            u_ball[j] = _table_position(ang + ball_side - bphi[j], ppr)
+        dev = 0.0
+        if race_profile:
+            d_race, s_race = _hermite(p, race, u_race[j])
+            dev = race_sign * d_race
+            work[rows + RACE_SLOPE_RACE, j] = s_race
+        ball = FIRST_BALL + j
+        if p.profile_on[ball] != 0:
+            d_ball, s_ball = _hermite(p, ball, u_ball[j])
+            dev += d_ball
+            work[rows + RACE_SLOPE_BALL, j] = s_ball
+        # gaps remove material: the contact deflection drops by their depth
+        for g in range(n_gaps):
+            surface = p.gap_surface[g]
+            if surface == race:
+                theta = ang - rphi
+            elif surface == ball:
+                theta = ang + ball_side - bphi[j]
+            else:
+                continue
+            if _in_window(theta, p.gap_center_rad[g], p.gap_half_width_rad[g]):
+                dev -= p.gap_depth_m[g]
+        work[rows + RACE_DEV, j] = dev
+        if n_windows > 0:
+            work[rows + RACE_FACTOR, j] = _stiffness_factor(p, race, ang - rphi)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -409,37 +491,12 @@ def rhs(t, y, p, dydt, work, outer_only=False):
     # --- surface terms of the race contacts (faults only): angles, deviations, windows --
     if p.outer_angles or inner_angles:
         for j in range(z):
-            # the pocket direction is the reference for the contact angles (no arctan2);
-            # the angle from it needs no unit normal (it is a ratio)
-            pc = work[POCKET_COS, j]
-            ps = work[POCKET_SIN, j]
-            pocket_angle = y[8] + p.pocket_angle_rad[j]
-            bphi = y[bphi0 + j]
-            for inner in (False, True):
-                if inner and not inner_angles or not inner and not p.outer_angles:
-                    continue
-                ring = 3 * (INNER_RING if inner else OUTER_RING)
-                rows = INNER_ROWS if inner else OUTER_ROWS
-                race = INNER_RACE if inner else OUTER_RACE
-                ang = pocket_angle + _angle_from(
-                    pc, ps, y[bx0 + j] - y[ring], y[by0 + j] - y[ring + 1]
-                )
-                work[rows + RACE_ANGLE, j] = ang
-                # a larger outer-race radius opens the contact, a larger inner one closes it
-                dev = 0.0
-                if p.surface_active[race] != 0:
-                    d_race, s_race = surface_deviation(p, race, ang - y[ring + 2])
-                    dev += d_race if inner else -d_race
-                    work[rows + RACE_SLOPE_RACE, j] = s_race
-                if p.surface_active[FIRST_BALL + j] != 0:
-                    # the inner contact lies on the opposite side of the ball
-                    d_ball, s_ball = surface_deviation(
-                        p, FIRST_BALL + j, ang + (np.pi if inner else 0.0) - bphi
-                    )
-                    dev += d_ball
-                    work[rows + RACE_SLOPE_BALL, j] = s_ball
-                work[rows + RACE_DEV, j] = dev
-                work[rows + RACE_FACTOR, j] = _stiffness_factor(p, race, ang - y[ring + 2])
+            work[POCKET_ANGLE, j] = y[8] + p.pocket_angle_rad[j]
+            work[BALL_PHI, j] = y[bphi0 + j]
+        if p.outer_angles:
+            _race_surface_terms(p, y, work, z, False)
+        if inner_angles:
+            _race_surface_terms(p, y, work, z, True)
 
     # --- race and pocket contacts: one vectorised loop each ------------------------------
     mu = p.traction_coefficient

@@ -39,8 +39,11 @@ FIRST_BALL_DOF = 9
     RACE_SLOPE_BALL,
     RACE_FACTOR,  # stiffness-window factor
     RACE_ANGLE,  # contact angle in the fixed frame (rad), when faults need it
-) = range(10)
-N_RACE_ROWS = 10
+    RACE_U_RACE,  # position of the contact in the race's and the ball's profile tables
+    RACE_U_BALL,
+    RACE_SERIES_OK,  # 1 where the angle's series is exact (the ball near its pocket centre)
+) = range(13)
+N_RACE_ROWS = 13
 OUTER_ROWS = 0
 INNER_ROWS = N_RACE_ROWS
 CONTACT_OUTER = OUTER_ROWS + RACE_FORCE
@@ -55,12 +58,11 @@ POCKET_TORQUE = POCKET_ROWS + 3  # its moment about the cage centre (N m)
 EDGE_FX = POCKET_ROWS + 4  # forces of edge elements on the ball (N, N m)
 EDGE_FY = POCKET_ROWS + 5
 EDGE_TORQUE = POCKET_ROWS + 6
-# the balls' state, copied from y, and their pocket directions (cos, sin)
+# the balls' state, copied from y, and their pockets' directions (cos, sin, angle)
 BALL_ROWS = POCKET_ROWS + 7
-BALL_X, BALL_Y, BALL_VX, BALL_VY, BALL_SPIN, POCKET_COS, POCKET_SIN = range(
-    BALL_ROWS, BALL_ROWS + 7
-)
-N_WORK_ROWS = BALL_ROWS + 7
+BALL_X, BALL_Y, BALL_PHI, BALL_VX, BALL_VY, BALL_SPIN = range(BALL_ROWS, BALL_ROWS + 6)
+POCKET_COS, POCKET_SIN, POCKET_ANGLE = range(BALL_ROWS + 6, BALL_ROWS + 9)
+N_WORK_ROWS = BALL_ROWS + 9
 
 
 def work_lanes(n_balls: int) -> int:

@@ -98,9 +98,6 @@ def _kernel_fault_fields(arrays) -> dict:
             or balls
         )
 
-    active = on.copy()
-    active[np.unique(arrays.gap_surface)] = 1
-    fields["surface_active"] = active
     fields["outer_angles"] = race(0)
     fields["inner_angles"] = race(1)
     n_table = arrays.profile_value_m.shape[1]

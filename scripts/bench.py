@@ -7,8 +7,8 @@ prints wall time, real-time factor (simulated seconds per wall second, one core)
 evaluations and nanoseconds per evaluation. The speed ratio against scipy's
 ``solve_ivp`` (RK45: the same Dormand-Prince pair, same tolerances) integrating the same
 right-hand side un-compiled (``rhs.py_func``) is measured side by side on a short span
-and scaled per simulated second. Each case runs ``--repeat`` times (default 3) and the
-fastest is kept. The last line is
+and scaled per simulated second. The cases run ``--repeat`` times (default 3) in turn and
+each one's fastest run is kept. The last line is
 
     RESULT rtf=<x> speedup_vs_solve_ivp=<y> ns_per_rhs=<z>
 
@@ -42,32 +42,36 @@ def _scenario(duration: float, config: str = CASES["healthy"]):
     return scenario
 
 
-def run_case(label: str, duration: float, config: str = CASES["healthy"], repeat: int = 1) -> dict:
-    """Simulate a case ``repeat`` times and keep the fastest (the machine is noisy; the
-    work is identical each time, so the minimum is the least disturbed)."""
-    scenario = _scenario(duration, config)
-    wall = np.inf
+def run_cases(duration: float, repeat: int) -> dict:
+    """Simulate every case ``repeat`` times, round-robin, and keep each case's fastest run.
+
+    The machine is noisy: interleaving the cases exposes them to the same disturbances, so
+    their ratios (the cost of a fault model over the healthy run) are fair; the work is
+    identical each time, so the minimum is the least disturbed run."""
+    scenarios = {label: _scenario(duration, config) for label, config in CASES.items()}
+    wall = dict.fromkeys(CASES, np.inf)
+    results = {}
     for _ in range(repeat):
-        t0 = time.perf_counter()
-        result = simulate(scenario)
-        wall = min(wall, time.perf_counter() - t0)
-    d = result.diagnostics
-    span = scenario.simulation.duration_s + scenario.simulation.warmup_s
-    out = {
-        "wall": wall,
-        "rtf": duration / wall,
-        "rhs": d.rhs_evaluations,
-        "ns_per_rhs": wall / d.rhs_evaluations * 1e9,
-        "steps": d.accepted_steps,
-        "mean_step_us": span / d.accepted_steps * 1e6,
-        "rms": float(np.std(result.signals["outer_ring.accel_y"])),
-    }
-    print(
-        f"{label}: {duration:g} s simulated in {wall:.3f} s wall, rtf {out['rtf']:.2f},"
-        f" {d.rhs_evaluations} RHS ({out['ns_per_rhs']:.0f} ns each incl. integrator),"
-        f" {d.accepted_steps} steps (mean {out['mean_step_us']:.2f} us),"
-        f" {d.rejected_steps} rejected, accel_y RMS {out['rms']:.1f} m/s^2"
-    )
+        for label, scenario in scenarios.items():
+            t0 = time.perf_counter()
+            results[label] = simulate(scenario)
+            wall[label] = min(wall[label], time.perf_counter() - t0)
+    out = {}
+    for label, scenario in scenarios.items():
+        d = results[label].diagnostics
+        span = scenario.simulation.duration_s + scenario.simulation.warmup_s
+        out[label] = {
+            "wall": wall[label],
+            "rtf": duration / wall[label],
+            "ns_per_rhs": wall[label] / d.rhs_evaluations * 1e9,
+        }
+        print(
+            f"{label}: {duration:g} s simulated in {wall[label]:.3f} s wall,"
+            f" rtf {out[label]['rtf']:.2f}, {d.rhs_evaluations} RHS"
+            f" ({out[label]['ns_per_rhs']:.0f} ns each incl. integrator), {d.accepted_steps}"
+            f" steps (mean {span / d.accepted_steps * 1e6:.2f} us), {d.rejected_steps} rejected,"
+            f" accel_y RMS {np.std(results[label].signals['outer_ring.accel_y']):.1f} m/s^2"
+        )
     return out
 
 
@@ -109,12 +113,16 @@ def main() -> None:
         f"machine: {platform.machine()}, {platform.processor() or 'cpu'},"
         f" python {platform.python_version()}; one core (numba is single-threaded)"
     )
-    run_case("warm-up (compile/cache load)", 0.01)
-    healthy = run_case("healthy", args.duration, repeat=args.repeat)
-    for label, config in list(CASES.items())[1:]:
-        res = run_case(label, args.duration, config, repeat=args.repeat)
+    t0 = time.perf_counter()
+    for config in CASES.values():
+        simulate(_scenario(0.01, config))
+    print(f"warm-up (compile or cache load, 10 ms of each case): {time.perf_counter() - t0:.1f} s")
+    cases = run_cases(args.duration, args.repeat)
+    healthy = cases["healthy"]
+    for label in list(CASES)[1:]:
+        res = cases[label]
         print(
-            f"  cost over healthy: {100 * (res['wall'] / healthy['wall'] - 1):+.1f} % wall,"
+            f"{label}: cost over healthy {100 * (res['wall'] / healthy['wall'] - 1):+.1f} % wall,"
             f" {100 * (res['ns_per_rhs'] / healthy['ns_per_rhs'] - 1):+.1f} % per RHS"
         )
     ratio, _, _ = solve_ivp_ratio()

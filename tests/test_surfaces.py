@@ -76,7 +76,7 @@ def test_random_profile_refuses_more_components_than_orders():
 
 
 class _Surf:
-    """The fields of KernelParams that ``kernel.surface_deviation`` reads."""
+    """The fields of KernelParams that ``kernel.profile_deviation`` reads."""
 
     def __init__(self, value, slope):
         self.profile_on = np.array([1])
@@ -84,7 +84,6 @@ class _Surf:
         self.profile_slope_m_rad = slope[None, :]
         self.profile_points_per_rad = value.shape[0] / (2 * np.pi)
         self.profile_step_rad = 2 * np.pi / value.shape[0]
-        self.gap_surface = np.zeros(0, dtype=np.int64)
 
 
 def test_kernel_table_interpolation_matches_the_analytic_profile():
@@ -95,8 +94,8 @@ def test_kernel_table_interpolation_matches_the_analytic_profile():
     v, s = surfaces.profile_table(p, PROFILE_TABLE_SIZE)
     surf = _Surf(v, s)
     theta = np.random.default_rng(0).uniform(-7, 7, 2000)
-    dev = np.array([kernel.surface_deviation.py_func(surf, 0, t)[0] for t in theta])
-    slope = np.array([kernel.surface_deviation.py_func(surf, 0, t)[1] for t in theta])
+    dev = np.array([kernel.profile_deviation.py_func(surf, 0, t)[0] for t in theta])
+    slope = np.array([kernel.profile_deviation.py_func(surf, 0, t)[1] for t in theta])
     bound = surfaces.hermite_table_error(MAX_TABLE_ORDER, PROFILE_TABLE_SIZE)
     assert bound < 1e-4
     np.testing.assert_allclose(dev, surfaces.profile_value(p, theta), atol=bound * 1e-6)
