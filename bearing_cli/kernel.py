@@ -270,15 +270,10 @@ def _hertz_hunt_crossley(k_hertz, delta, delta_rate, chi):
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _traction(mu_max, s0, min_speed, slip, u_sum, normal):
-    """Tangential force on the ball (along +t) opposing the slip, and the slip ratio.
-
-    ``mu = mu_max s / sqrt(s^2 + s0^2)`` with ``s = slip / ue`` equals
-    ``mu_max slip / r`` with ``r = sqrt(slip^2 + (s0 ue)^2)``; both results then come
-    from a single division (the kernel's loops are bound by divisions and roots)."""
+    """Tangential force on the ball (along +t) opposing the slip, and the slip ratio."""
     ue = max(0.5 * abs(u_sum), min_speed)
-    r = np.sqrt(slip * slip + (s0 * ue) * (s0 * ue))
-    inv = 1.0 / (r * ue)
-    return -mu_max * normal * slip * ue * inv, slip * r * inv
+    s = slip / ue
+    return -mu_max * normal * s / np.sqrt(s * s + s0 * s0), s
 
 
 @njit(cache=True, inline="always", error_model="numpy")

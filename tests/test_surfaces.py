@@ -75,6 +75,12 @@ def test_random_profile_refuses_more_components_than_orders():
         surfaces.random_profile(20, 5, 10, 1e-6, np.random.default_rng(0))
 
 
+def _profile_py(surf, theta):
+    """``kernel.profile_deviation`` run un-compiled on a stand-in for KernelParams."""
+    u = kernel._table_position.py_func(theta, surf.profile_points_per_rad)
+    return kernel._hermite.py_func(surf, 0, u)
+
+
 class _Surf:
     """The fields of KernelParams that ``kernel.profile_deviation`` reads."""
 
@@ -94,8 +100,8 @@ def test_kernel_table_interpolation_matches_the_analytic_profile():
     v, s = surfaces.profile_table(p, PROFILE_TABLE_SIZE)
     surf = _Surf(v, s)
     theta = np.random.default_rng(0).uniform(-7, 7, 2000)
-    dev = np.array([kernel.profile_deviation.py_func(surf, 0, t)[0] for t in theta])
-    slope = np.array([kernel.profile_deviation.py_func(surf, 0, t)[1] for t in theta])
+    dev = np.array([_profile_py(surf, t)[0] for t in theta])
+    slope = np.array([_profile_py(surf, t)[1] for t in theta])
     bound = surfaces.hermite_table_error(MAX_TABLE_ORDER, PROFILE_TABLE_SIZE)
     assert bound < 1e-4
     np.testing.assert_allclose(dev, surfaces.profile_value(p, theta), atol=bound * 1e-6)
