@@ -55,6 +55,8 @@ contact forces and slip ratios the integrator can record.
 
 from __future__ import annotations
 
+import inspect
+import sys
 from typing import NamedTuple
 
 import numpy as np
@@ -110,6 +112,19 @@ from .layout import (  # noqa: F401  (re-exported: the kernel's indices live the
 )
 
 TWO_PI = 2.0 * np.pi
+
+
+def uncompiled_rhs():
+    """``rhs`` from this module's source run as plain Python, helpers included
+    (``rhs.py_func`` alone would still call the compiled helpers): the same equations for
+    ``solve_ivp`` references and for speed comparisons."""
+    module = sys.modules[__name__]
+    source = inspect.getsource(module).replace(
+        "from numba import njit\n", "def njit(*args, **options):\n    return lambda f: f\n", 1
+    )
+    namespace = {"__name__": __name__ + "_uncompiled", "__package__": __package__}
+    exec(compile(source, module.__file__, "exec"), namespace)
+    return namespace["rhs"]
 
 
 def new_workspace(n_balls: int) -> np.ndarray:

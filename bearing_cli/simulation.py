@@ -30,7 +30,7 @@ from .kernel import (
     KernelParams,
     StateLayout,
     new_workspace,
-    rhs,
+    uncompiled_rhs,
 )
 from .quasistatic import StaticProblem, StaticSolution, StaticSolutionError, solve_static
 from .result import Diagnostics, SimulationError, SimulationResult
@@ -548,11 +548,11 @@ def simulate_model(
 def rhs_python(model: Model):
     """The same right-hand side, un-compiled, as ``f(t, y) -> dydt`` for ``solve_ivp``."""
     dydt = np.zeros(model.layout.n_state)
-    contact = new_workspace(model.layout.n_balls)
-    py_rhs = rhs.py_func
+    work = new_workspace(model.layout.n_balls)
+    py_rhs = uncompiled_rhs()
 
     def f(t, y):
-        py_rhs(t, y, model.params, dydt, contact)
+        py_rhs(t, y, model.params, dydt, work)
         return dydt.copy()
 
     return f

@@ -6,7 +6,8 @@ paper's 1.3 um outer-race roughness and with its 1 mm outer-race defect, and
 prints wall time, real-time factor (simulated seconds per wall second, one core), RHS
 evaluations and nanoseconds per evaluation. The speed ratio against scipy's
 ``solve_ivp`` (RK45: the same Dormand-Prince pair, same tolerances) integrating the same
-right-hand side un-compiled (``rhs.py_func``) is measured side by side on a short span
+right-hand side un-compiled (``kernel.uncompiled_rhs``: the kernel source run as plain
+Python) is measured side by side on a short span
 and scaled per simulated second. The cases run ``--repeat`` times (default 3) in turn and
 each one's fastest run is kept. The last line is
 
@@ -98,7 +99,7 @@ def solve_ivp_ratio(span: float = 2e-3) -> tuple[float, float, float]:
         integrate_model(model, span, 0.0, span, 1, np.full(1, STATE), idx)
         best = min(best, time.perf_counter() - t0)
     print(
-        f"solve_ivp RK45 on rhs.py_func: {span * 1e3:g} ms in {wall_ref:.2f} s"
+        f"solve_ivp RK45 on the un-compiled kernel: {span * 1e3:g} ms in {wall_ref:.2f} s"
         f" ({sol.nfev} RHS); compiled: {best * 1e3:.2f} ms -> ratio {wall_ref / best:.0f}"
     )
     return wall_ref / best, wall_ref, best

@@ -31,7 +31,7 @@ def _observed(model):
 
 @pytest.fixture(scope="module")
 def reference():
-    """solve_ivp (DOP853, rtol 1e-11) on the un-compiled right-hand side (``rhs.py_func``),
+    """solve_ivp (DOP853, rtol 1e-11) on the un-compiled right-hand side (``uncompiled_rhs``),
     6003 at 530 Hz, 300 N radial load and 20 N unbalance, 1.5 ms from the quasi-static
     start, where every ball, ring and cage contact is active."""
     sc = make_scenario(operating={"radial_load_n": 300.0, "unbalance_n": 20.0})
