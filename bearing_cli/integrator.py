@@ -151,6 +151,7 @@ def _record(
     return need_rhs
 
 
+# _nrt=False: the driver allocates every array (new_scratch), so no reference counting
 @njit(cache=True, _nrt=False)
 def integrate(
     y0,

@@ -45,12 +45,15 @@ Surface ``0`` is the outer race (angle in the outer ring's frame), ``1`` the inn
 
 Evaluation order
 ----------------
-``rhs`` works in passes over the balls: the contact angles and surface terms (only when
-a fault needs them), then one branch-free loop per contact type (outer race, inner race,
-pocket) that LLVM turns into SIMD code, then the edge elements (local defects only), and
-finally the sums of the per-ball forces into the accelerations. Per-ball intermediate
-results live in rows of the ``work`` array (``new_workspace``), whose first rows are the
-contact forces and slip ratios the integrator can record.
+``rhs`` works in passes over the balls: it copies their state into rows of the ``work``
+array (``new_workspace``), whose columns are the balls padded to ``layout.work_lanes``
+(16 for up to 16 balls: LLVM vectorises a loop only from 16 iterations on); then, when a
+fault needs them, the contact angles and surface terms; then one branch-free loop per
+contact type (outer race, inner race, pocket) that LLVM compiles to SIMD code; then the
+edge elements (local defects only); and finally the sums of the per-ball forces into the
+accelerations. The first rows of ``work`` hold the contact forces and slip ratios the
+integrator can record. ``rhs`` allocates nothing and is compiled without numba's
+reference counting (``_nrt=False``), which would otherwise cost as much as the physics.
 """
 
 from __future__ import annotations
@@ -209,7 +212,8 @@ def _wrap(angle):
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _angle_from(ux, uy, nx, ny):
-    """Angle from unit vector u to unit vector n. Balls stay within ~0.01 rad of their
+    """Angle from direction u to direction n (of any lengths: only their ratio counts,
+    u is a unit vector in the kernel's calls). Balls stay within ~0.01 rad of their
     pocket direction; there atan(x) = x - x^3/3 + x^5/5 - x^7/7 errs by < x^9/9 (1e-19 at
     0.01, 2e-13 at the 0.05 cut-off), and it replaces an arctan2 per contact. Larger
     offsets fall back to arctan2."""
@@ -449,6 +453,7 @@ def _pocket_contacts(y, work, nd, rm, clearance, k_hertz, chi):
         torque[j] = rm * (pc * q * ny - ps * q * nx)
 
 
+# _nrt=False: no reference counting (rhs allocates nothing); see the module docstring
 @njit(cache=True, error_model="numpy", _nrt=False)
 def rhs(t, y, p, dydt, work, outer_only=False):
     """Fill ``dydt`` with the time derivative of state ``y``, and ``work`` (see

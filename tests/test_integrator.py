@@ -158,3 +158,47 @@ def test_outer_only_evaluation_gives_the_outer_ring_exactly(faults):
         rhs(0.0, y, model.params, part, contact, True)
         for k in (0, 1):
             assert part[lay.vel(OUTER_RING, k)] == full[lay.vel(OUTER_RING, k)]
+
+
+@pytest.mark.parametrize(
+    "bearing",
+    [
+        "6205-2RS",
+        {
+            "n_balls": 18,
+            "ball_diameter_mm": 6.0,
+            "pitch_diameter_mm": 60.0,
+            "bore_mm": 45.0,
+            "outer_diameter_mm": 75.0,
+            "width_mm": 16.0,
+            "clearance_um": 5.0,
+        },
+    ],
+    ids=["9-balls", "18-balls"],
+)
+def test_kernel_balances_the_static_loads_for_any_ball_count(bearing):
+    """The kernel evaluates the balls in SIMD lanes padded to a multiple of 8 (at least
+    16), and the padding must carry no force: whatever the padding lanes hold, the
+    derivative is bit-identical. At the quasi-static start the contact forces balance the
+    radial load along it (the static solver's residual is < 1e-3 N; the rings' net force
+    along the load must stay under 1e-2 N; across it the start carries the traction the
+    static solution leaves out), for 9 balls (16 lanes) and 18 (24 lanes)."""
+    from bearing_cli.kernel import BALL_X, BALL_Y, POCKET_COS, new_workspace, rhs
+
+    model = build_model(make_scenario(bearing=bearing, operating={"radial_load_n": 500.0}))
+    lay = model.layout
+    z = lay.n_balls
+    dydt = np.zeros(lay.n_state)
+    work = new_workspace(z)
+    assert work.shape[1] == (16 if z <= 16 else 24)
+    rhs(0.0, model.y0, model.params, dydt, work)
+    other = new_workspace(z)
+    other[BALL_X, z:] = 0.7
+    other[BALL_Y, z:] = -0.3
+    other[POCKET_COS, z:] = 0.5
+    moved = np.zeros(lay.n_state)
+    rhs(0.0, model.y0, model.params, moved, other)
+    assert np.array_equal(dydt, moved)
+    for body in (INNER_RING, OUTER_RING):
+        i = lay.vel(body, 1)
+        assert abs(dydt[i] * model.params.mass[i - lay.n_dof]) < 1e-2
