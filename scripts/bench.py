@@ -8,7 +8,7 @@ evaluations and nanoseconds per evaluation. The speed ratio against scipy's
 ``solve_ivp`` (RK45: the same Dormand-Prince pair, same tolerances) integrating the same
 right-hand side un-compiled (``kernel.uncompiled_rhs``: the kernel source run as plain
 Python) is measured side by side on a short span
-and scaled per simulated second. The cases run ``--repeat`` times (default 3) in turn and
+and scaled per simulated second. The cases run ``--repeat`` times (default 5) in turn and
 each one's fastest run is kept. The last line is
 
     RESULT rtf=<x> speedup_vs_solve_ivp=<y> ns_per_rhs=<z>
@@ -108,7 +108,7 @@ def solve_ivp_ratio(span: float = 2e-3) -> tuple[float, float, float]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=1.0, help="simulated seconds")
-    parser.add_argument("--repeat", type=int, default=3, help="runs per case (best kept)")
+    parser.add_argument("--repeat", type=int, default=5, help="runs per case (best kept)")
     args = parser.parse_args()
     print(
         f"machine: {platform.machine()}, {platform.processor() or 'cpu'},"
