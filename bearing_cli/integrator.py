@@ -89,28 +89,12 @@ def _error_norm(y, y_new, err, atol, rtol):
 
 
 @njit(cache=True, inline="always", _nrt=False)
-def _record(
-    t,
-    y,
-    h,
-    k1,
-    k3,
-    k4,
-    k5,
-    k6,
-    k7,
-    theta,
-    params,
-    obs_kind,
-    obs_index,
-    out_row,
-    y_tmp,
-    dydt_tmp,
-    contact_tmp,
-    outer_only,
-):
-    """Store the observables at ``t + theta h`` (dense output) into ``out_row``; returns
-    whether the right-hand side was evaluated."""
+def _record(t, h, theta, scratch, params, obs_kind, obs_index, out_row, contact_tmp, outer_only):
+    """Store the observables at ``t + theta h`` (dense output of the step from ``t`` held
+    in ``scratch``) into ``out_row``; returns whether the right-hand side was evaluated."""
+    y, k1, k3, k4 = scratch[Y], scratch[K1], scratch[K3], scratch[K4]
+    k5, k6, k7 = scratch[K5], scratch[K6], scratch[K7]
+    y_tmp, dydt_tmp = scratch[Y_TMP], scratch[DYDT_TMP]
     q1 = theta
     q2 = theta * theta
     q3 = q2 * theta
@@ -192,7 +176,6 @@ def integrate(
     k1, k2, k3, k4 = scratch[K1], scratch[K2], scratch[K3], scratch[K4]
     k5, k6, k7 = scratch[K5], scratch[K6], scratch[K7]
     y, y_stage, y_new, err = scratch[Y], scratch[Y_STAGE], scratch[Y_NEW], scratch[ERR]
-    y_tmp, dydt_tmp = scratch[Y_TMP], scratch[DYDT_TMP]
     for i in range(n):
         y[i] = y0[i]
 
@@ -268,21 +251,13 @@ def integrate(
                     theta = min(1.0, (t_rec - t) / h)
                     if _record(
                         t,
-                        y,
                         h,
-                        k1,
-                        k3,
-                        k4,
-                        k5,
-                        k6,
-                        k7,
                         theta,
+                        scratch,
                         params,
                         obs_kind,
                         obs_index,
                         out[next_rec],
-                        y_tmp,
-                        dydt_tmp,
                         contact_tmp,
                         record_outer_only,
                     ):

@@ -262,13 +262,6 @@ def _hermite(p, surface, u):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def profile_deviation(p, surface, theta):
-    """Radius deviation (m) and its slope (m/rad) of the profile table of ``surface`` at
-    body-frame ``theta``."""
-    return _hermite(p, surface, _table_position(theta, p.profile_points_per_rad))
-
-
-@njit(cache=True, inline="always", error_model="numpy")
 def _stiffness_factor(p, surface, theta):
     factor = 1.0
     for w in range(p.window_surface.shape[0]):
@@ -374,12 +367,22 @@ def _race_surface_terms(p, y, work, z, inner):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _race_contacts(y, work, nd, ring, rows, sign, r_race, k_hertz, rb, chi, mu, s0, v_min):
-    """Hertz, damping and traction of every ball on the race of ``ring`` (its work rows
-    from ``rows``), branch-free over all the work lanes so that the loop vectorises.
+def _race_contacts(p, y, work, nd, inner):
+    """Hertz, damping and traction of every ball on the inner or the outer race, into the
+    race's work rows, branch-free over all the work lanes so that the loop vectorises.
 
     ``n`` points from the ring centre to the ball; ``sign`` is ``+1`` for the outer race
     (it pushes the ball along ``-n``) and ``-1`` for the inner race (along ``+n``)."""
+    ring = 3 * (INNER_RING if inner else OUTER_RING)
+    rows = INNER_ROWS if inner else OUTER_ROWS
+    sign = -1.0 if inner else 1.0
+    r_race = p.inner_race_radius_m if inner else p.outer_race_radius_m
+    k_hertz = p.inner_hertz_n_m15 if inner else p.outer_hertz_n_m15
+    rb = p.ball_radius_m
+    chi = p.hunt_crossley_s_m
+    mu = p.traction_coefficient
+    s0 = p.traction_slip_ratio
+    v_min = p.traction_min_speed_m_s
     rx, ry = y[ring], y[ring + 1]
     rvx0, rvy0, rw = y[nd + ring], y[nd + ring + 1], y[nd + ring + 2]
     # 1-D views indexed by the loop counter alone: provably in range and contiguous, so
@@ -514,40 +517,9 @@ def rhs(t, y, p, dydt, work, outer_only=False):
             _race_surface_terms(p, y, work, z, True)
 
     # --- race and pocket contacts: one vectorised loop each ------------------------------
-    mu = p.traction_coefficient
-    s0 = p.traction_slip_ratio
-    v_min = p.traction_min_speed_m_s
-    _race_contacts(
-        y,
-        work,
-        nd,
-        3 * OUTER_RING,
-        OUTER_ROWS,
-        1.0,
-        ro,
-        p.outer_hertz_n_m15,
-        rb,
-        chi,
-        mu,
-        s0,
-        v_min,
-    )
+    _race_contacts(p, y, work, nd, False)
     if not outer_only:
-        _race_contacts(
-            y,
-            work,
-            nd,
-            3 * INNER_RING,
-            INNER_ROWS,
-            -1.0,
-            ri,
-            p.inner_hertz_n_m15,
-            rb,
-            chi,
-            mu,
-            s0,
-            v_min,
-        )
+        _race_contacts(p, y, work, nd, True)
         _pocket_contacts(
             y,
             work,
@@ -559,7 +531,8 @@ def rhs(t, y, p, dydt, work, outer_only=False):
         )
 
     # --- edge elements of local defects ------------------------------------------------
-    if p.edge_body.shape[0] > 0:
+    n_edges = p.edge_body.shape[0]
+    if n_edges > 0:
         ix, iy, iphi = y[0], y[1], y[2]
         ivx, ivy, iw = y[nd], y[nd + 1], y[nd + 2]
         ox, oy, ophi = y[3], y[4], y[5]
@@ -573,7 +546,6 @@ def rhs(t, y, p, dydt, work, outer_only=False):
             bvx, bvy, bw = y[nd + bx0 + j], y[nd + by0 + j], y[nd + bphi0 + j]
             ang_o = work[OUTER_ROWS + RACE_ANGLE, j]
             ang_i = work[INNER_ROWS + RACE_ANGLE, j]
-            n_edges = p.edge_body.shape[0]
             fbx = 0.0
             fby = 0.0
             tb = 0.0

@@ -76,13 +76,14 @@ def test_random_profile_refuses_more_components_than_orders():
 
 
 def _profile_py(surf, theta):
-    """``kernel.profile_deviation`` run un-compiled on a stand-in for KernelParams."""
+    """The kernel's table lookup (``_table_position``, ``_hermite``) run un-compiled on a
+    stand-in for KernelParams."""
     u = kernel._table_position.py_func(theta, surf.profile_points_per_rad)
     return kernel._hermite.py_func(surf, 0, u)
 
 
 class _Surf:
-    """The fields of KernelParams that ``kernel.profile_deviation`` reads."""
+    """The fields of KernelParams that the kernel's table lookup reads."""
 
     def __init__(self, value, slope):
         self.profile_on = np.array([1])
