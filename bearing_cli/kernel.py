@@ -66,7 +66,6 @@ import numpy as np
 from numba import njit
 
 from .layout import (  # noqa: F401  (re-exported: the kernel's indices live there)
-    BALL_PHI,
     BALL_SPIN,
     BALL_VX,
     BALL_VY,
@@ -102,11 +101,9 @@ from .layout import (  # noqa: F401  (re-exported: the kernel's indices live the
     RACE_FT,
     RACE_FX,
     RACE_FY,
-    RACE_SERIES_OK,
     RACE_SLIP,
     RACE_SLOPE_BALL,
     RACE_SLOPE_RACE,
-    RACE_U_BALL,
     RACE_U_RACE,
     SLIP_INNER,
     SLIP_OUTER,
@@ -176,10 +173,10 @@ class KernelParams(NamedTuple):
     shaft_accel_rad_s2: float  # prescribed inner ring angular acceleration
     # surfaces: profile tables (n_surfaces, n_table), 0 rows when none
     profile_on: np.ndarray  # (n_surfaces,) 1 where a deviation table applies
-    profile_value_m: np.ndarray  # (n_surfaces, n_table)
-    profile_slope_m_rad: np.ndarray  # (n_surfaces, n_table) d(dr)/d(theta)
+    # (n_surfaces, n_table, 4): the cubic of each table interval in the fraction f of
+    # the interval, dr = c0 + f (c1 + f (c2 + f c3)) (surfaces.hermite_coefficients)
+    profile_coef: np.ndarray
     profile_points_per_rad: float  # n_table / (2 pi)
-    profile_step_rad: float  # 2 pi / n_table
     # local gaps: one row each
     gap_surface: np.ndarray  # (n_gaps,) int
     gap_center_rad: np.ndarray
@@ -200,6 +197,7 @@ class KernelParams(NamedTuple):
     edge_gap: np.ndarray  # (n_edges,) gap row whose window gates the element; -1: always on
     edge_cos: np.ndarray  # cos / sin of edge_angle_rad
     edge_sin: np.ndarray
+    ball_profiles: bool  # a ball surface has a deviation table
     outer_angles: bool  # the outer contacts need their angles (a profile, gap or window)
     inner_angles: bool  # the same for the inner contacts
 
@@ -243,21 +241,15 @@ def _table_position(theta, points_per_rad):
 @njit(cache=True, inline="always", error_model="numpy")
 def _hermite(p, surface, u):
     """Radius deviation (m) and slope (m/rad) at table position ``u`` of ``surface``:
-    cubic Hermite interpolation between the table's values and slopes."""
-    n = p.profile_value_m.shape[1]
-    i = min(int(u), n - 1)
+    the cubic Hermite polynomial of the table interval holding ``u``."""
+    i = min(int(u), p.profile_coef.shape[1] - 1)
     f = u - i
-    i1 = i + 1 if i + 1 < n else 0
-    step = p.profile_step_rad
-    v0 = p.profile_value_m[surface, i]
-    v1 = p.profile_value_m[surface, i1]
-    s0 = p.profile_slope_m_rad[surface, i] * step
-    s1 = p.profile_slope_m_rad[surface, i1] * step
-    # cubic Hermite in Horner form: v0 + f (s0 + f (c2 + f c3))
-    c2 = 3.0 * (v1 - v0) - 2.0 * s0 - s1
-    c3 = 2.0 * (v0 - v1) + s0 + s1
-    dev = v0 + f * (s0 + f * (c2 + f * c3))
-    slope = (s0 + f * (2.0 * c2 + 3.0 * f * c3)) * p.profile_points_per_rad
+    c0 = p.profile_coef[surface, i, 0]
+    c1 = p.profile_coef[surface, i, 1]
+    c2 = p.profile_coef[surface, i, 2]
+    c3 = p.profile_coef[surface, i, 3]
+    dev = c0 + f * (c1 + f * (c2 + f * c3))
+    slope = (c1 + f * (2.0 * c2 + 3.0 * f * c3)) * p.profile_points_per_rad
     return dev, slope
 
 
@@ -293,26 +285,27 @@ def _race_surface_terms(p, y, work, z, inner):
     """Contact angles, surface deviations and stiffness factors of every ball's contact
     with one race, into its work rows.
 
-    Two passes: the angles and table positions of all lanes in one branch-free loop
-    (vectorised), then the table lookups ball by ball (their data-dependent indices keep
-    LLVM from vectorising them, but each ball's chain is now short and independent, so
-    the processor overlaps them), with the exact angle where the series does not hold,
-    gaps and stiffness windows."""
+    The angles and race-table positions of all lanes come from one branch-free loop
+    (vectorised). The table lookups follow in short loops ball by ball (their
+    data-dependent indices keep LLVM from vectorising them, but each ball's lookup is
+    independent of the others, so the processor overlaps them), one per kind of term and
+    only for the kinds the faults have: race profile, ball profiles, gaps, windows."""
     ring = 3 * (INNER_RING if inner else OUTER_RING)
     rows = INNER_ROWS if inner else OUTER_ROWS
     race = INNER_RACE if inner else OUTER_RACE
     rx, ry, rphi = y[ring], y[ring + 1], y[ring + 2]
+    bphi0 = FIRST_BALL_DOF + 2 * z
     # a larger outer-race radius opens the contact, a larger inner one closes it; the
     # inner contact lies on the ball's far side
     race_sign = 1.0 if inner else -1.0
     ball_side = np.pi if inner else 0.0
     ppr = p.profile_points_per_rad
-    bx, by, bphi = work[BALL_X], work[BALL_Y], work[BALL_PHI]
+    bx, by = work[BALL_X], work[BALL_Y]
     pocket_cos, pocket_sin, pocket_angle = work[POCKET_COS], work[POCKET_SIN], work[POCKET_ANGLE]
     angle = work[rows + RACE_ANGLE]
     u_race = work[rows + RACE_U_RACE]
-    u_ball = work[rows + RACE_U_BALL]
-    series_ok = work[rows + RACE_SERIES_OK]
+    dev = work[rows + RACE_DEV]
+    n_far = 0
     for j in range(work.shape[1]):
         # the angle from the pocket direction (the series of _angle_from); it needs no
         # unit normal (it is a ratio)
@@ -325,45 +318,49 @@ def _race_surface_terms(p, y, work, z, inner):
         ang = pocket_angle[j] + x * (1.0 - x2 * (1.0 / 3.0 - x2 * (0.2 - x2 * (1.0 / 7.0))))
         angle[j] = ang
         u_race[j] = _table_position(ang - rphi, ppr)
-        u_ball[j] = _table_position(ang + ball_side - bphi[j], ppr)
-        series_ok[j] = 1.0 if (dot > 0.0 and abs(cross) < 0.05 * dot) else 0.0
-    race_profile = p.profile_on[race] != 0
-    n_gaps = p.gap_surface.shape[0]
-    n_windows = p.window_surface.shape[0]
-    for j in range(z):
-        ang = angle[j]
-        if series_ok[j] == 0.0:
-            # far from the pocket centre (large pocket play): the exact angle
+        n_far += 0 if (dot > 0.0 and abs(cross) < 0.05 * dot) else 1
+    if n_far > 0:
+        # a ball far from its pocket centre (large pocket play): the exact angles
+        for j in range(z):
             ang = pocket_angle[j] + _angle_from(
                 pocket_cos[j], pocket_sin[j], bx[j] - rx, by[j] - ry
             )
             angle[j] = ang
             u_race[j] = _table_position(ang - rphi, ppr)
-            u_ball[j] = _table_position(ang + ball_side - bphi[j], ppr)
-        dev = 0.0
-        if race_profile:
+    if p.profile_on[race] != 0:
+        slope_race = work[rows + RACE_SLOPE_RACE]
+        for j in range(z):
             d_race, s_race = _hermite(p, race, u_race[j])
-            dev = race_sign * d_race
-            work[rows + RACE_SLOPE_RACE, j] = s_race
-        ball = FIRST_BALL + j
-        if p.profile_on[ball] != 0:
-            d_ball, s_ball = _hermite(p, ball, u_ball[j])
-            dev += d_ball
-            work[rows + RACE_SLOPE_BALL, j] = s_ball
-        # gaps remove material: the contact deflection drops by their depth
-        for g in range(n_gaps):
-            surface = p.gap_surface[g]
+            dev[j] = race_sign * d_race
+            slope_race[j] = s_race
+    else:
+        for j in range(z):
+            dev[j] = 0.0
+    if p.ball_profiles:
+        slope_ball = work[rows + RACE_SLOPE_BALL]
+        for j in range(z):
+            ball = FIRST_BALL + j
+            if p.profile_on[ball] != 0:
+                u_ball = _table_position(angle[j] + ball_side - y[bphi0 + j], ppr)
+                d_ball, s_ball = _hermite(p, ball, u_ball)
+                dev[j] += d_ball
+                slope_ball[j] = s_ball
+    # gaps remove material: the contact deflection drops by their depth
+    for g in range(p.gap_surface.shape[0]):
+        surface = p.gap_surface[g]
+        for j in range(z):
             if surface == race:
-                theta = ang - rphi
-            elif surface == ball:
-                theta = ang + ball_side - bphi[j]
+                theta = angle[j] - rphi
+            elif surface == FIRST_BALL + j:
+                theta = angle[j] + ball_side - y[bphi0 + j]
             else:
                 continue
             if _in_window(theta, p.gap_center_rad[g], p.gap_half_width_rad[g]):
-                dev -= p.gap_depth_m[g]
-        work[rows + RACE_DEV, j] = dev
-        if n_windows > 0:
-            work[rows + RACE_FACTOR, j] = _stiffness_factor(p, race, ang - rphi)
+                dev[j] -= p.gap_depth_m[g]
+    if p.window_surface.shape[0] > 0:
+        factor = work[rows + RACE_FACTOR]
+        for j in range(z):
+            factor[j] = _stiffness_factor(p, race, angle[j] - rphi)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -510,7 +507,6 @@ def rhs(t, y, p, dydt, work, outer_only=False):
     if p.outer_angles or inner_angles:
         for j in range(z):
             work[POCKET_ANGLE, j] = y[8] + p.pocket_angle_rad[j]
-            work[BALL_PHI, j] = y[bphi0 + j]
         if p.outer_angles:
             _race_surface_terms(p, y, work, z, False)
         if inner_angles:

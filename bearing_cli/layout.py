@@ -39,11 +39,9 @@ FIRST_BALL_DOF = 9
     RACE_SLOPE_BALL,
     RACE_FACTOR,  # stiffness-window factor
     RACE_ANGLE,  # contact angle in the fixed frame (rad), when faults need it
-    RACE_U_RACE,  # position of the contact in the race's and the ball's profile tables
-    RACE_U_BALL,
-    RACE_SERIES_OK,  # 1 where the angle's series is exact (the ball near its pocket centre)
-) = range(13)
-N_RACE_ROWS = 13
+    RACE_U_RACE,  # position of the contact in the race's profile table
+) = range(11)
+N_RACE_ROWS = 11
 OUTER_ROWS = 0
 INNER_ROWS = N_RACE_ROWS
 CONTACT_OUTER = OUTER_ROWS + RACE_FORCE
@@ -60,9 +58,9 @@ EDGE_FY = POCKET_ROWS + 5
 EDGE_TORQUE = POCKET_ROWS + 6
 # the balls' state, copied from y, and their pockets' directions (cos, sin, angle)
 BALL_ROWS = POCKET_ROWS + 7
-BALL_X, BALL_Y, BALL_PHI, BALL_VX, BALL_VY, BALL_SPIN = range(BALL_ROWS, BALL_ROWS + 6)
-POCKET_COS, POCKET_SIN, POCKET_ANGLE = range(BALL_ROWS + 6, BALL_ROWS + 9)
-N_WORK_ROWS = BALL_ROWS + 9
+BALL_X, BALL_Y, BALL_VX, BALL_VY, BALL_SPIN = range(BALL_ROWS, BALL_ROWS + 5)
+POCKET_COS, POCKET_SIN, POCKET_ANGLE = range(BALL_ROWS + 5, BALL_ROWS + 8)
+N_WORK_ROWS = BALL_ROWS + 8
 
 
 def work_lanes(n_balls: int) -> int:

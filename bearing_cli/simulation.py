@@ -35,6 +35,7 @@ from .kernel import (
 from .quasistatic import StaticProblem, StaticSolution, StaticSolutionError, solve_static
 from .result import Diagnostics, SimulationError, SimulationResult
 from .scenario import Scenario, ScenarioError
+from .surfaces import hermite_coefficients
 
 # Anti-alias FIR: flat to PASSBAND x Nyquist of the output, STOPBAND_DB down at Nyquist.
 PASSBAND = 0.84
@@ -98,11 +99,14 @@ def _kernel_fault_fields(arrays) -> dict:
             or balls
         )
 
+    fields["ball_profiles"] = bool(on[2:].any())
     fields["outer_angles"] = race(0)
     fields["inner_angles"] = race(1)
     n_table = arrays.profile_value_m.shape[1]
     fields["profile_points_per_rad"] = n_table / (2 * np.pi)
-    fields["profile_step_rad"] = 2 * np.pi / n_table
+    fields["profile_coef"] = hermite_coefficients(
+        arrays.profile_value_m, arrays.profile_slope_m_rad
+    )
     fields["edge_cos"] = np.cos(arrays.edge_angle_rad)
     fields["edge_sin"] = np.sin(arrays.edge_angle_rad)
     return fields

@@ -129,6 +129,22 @@ def profile_table(profile: Profile, n: int) -> tuple[np.ndarray, np.ndarray]:
     return profile_value(profile, theta), profile_slope(profile, theta)
 
 
+def hermite_coefficients(value: np.ndarray, slope: np.ndarray) -> np.ndarray:
+    """Cubic Hermite polynomial of every interval of periodic tables (the last axis):
+    ``(..., n, 4)`` coefficients such that between points ``i`` and ``i + 1`` (the last
+    interval wraps to point 0), at the fraction ``f`` of the interval,
+    ``value = c0 + f (c1 + f (c2 + f c3))`` and ``slope = (c1 + f (2 c2 + 3 f c3)) / step``,
+    ``step = 2 pi / n``. The polynomial matches the values and slopes at both ends; the
+    kernel reads its four coefficients from one place instead of assembling them."""
+    step = TWO_PI / value.shape[-1]
+    v0, v1 = value, np.roll(value, -1, axis=-1)
+    s0 = slope * step
+    s1 = np.roll(s0, -1, axis=-1)
+    c2 = 3.0 * (v1 - v0) - 2.0 * s0 - s1
+    c3 = 2.0 * (v0 - v1) + s0 + s1
+    return np.ascontiguousarray(np.stack([v0, s0, c2, c3], axis=-1))
+
+
 def hermite_table_error(max_order: int, n: int) -> float:
     """Bound on the relative error of cubic Hermite interpolation of ``sin(k theta)`` on a
     table of ``n`` points: ``h^4 max|f''''| / 384`` with ``h = 2 pi k / n`` in units of the

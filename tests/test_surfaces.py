@@ -87,10 +87,26 @@ class _Surf:
 
     def __init__(self, value, slope):
         self.profile_on = np.array([1])
-        self.profile_value_m = value[None, :]
-        self.profile_slope_m_rad = slope[None, :]
+        self.profile_coef = surfaces.hermite_coefficients(value[None, :], slope[None, :])
         self.profile_points_per_rad = value.shape[0] / (2 * np.pi)
-        self.profile_step_rad = 2 * np.pi / value.shape[0]
+
+
+def test_hermite_coefficients_match_values_and_slopes_at_both_ends():
+    """Each interval's cubic takes the table's value and slope at its two ends (f = 0 and
+    f = 1, the last interval ending on point 0): the defining property of cubic Hermite
+    interpolation. Only rounding separates them (1e-12 relative)."""
+    p = _profile(seed=3)
+    n = 256
+    v, s = surfaces.profile_table(p, n)
+    c = surfaces.hermite_coefficients(v, s)
+    step = 2 * np.pi / n
+    at_1 = c.sum(axis=-1)
+    slope_1 = (c[:, 1] + 2 * c[:, 2] + 3 * c[:, 3]) / step
+    scale = np.abs(v).max()
+    np.testing.assert_array_equal(c[:, 0], v)
+    np.testing.assert_allclose(c[:, 1] / step, s, rtol=1e-12)
+    np.testing.assert_allclose(at_1, np.roll(v, -1), rtol=0, atol=1e-12 * scale)
+    np.testing.assert_allclose(slope_1, np.roll(s, -1), rtol=0, atol=1e-12 * np.abs(s).max())
 
 
 def test_kernel_table_interpolation_matches_the_analytic_profile():
