@@ -574,11 +574,10 @@ def fault_arrays(
         edge_angle_rad=col(edges, 1),
         edge_center_radius_m=col(edges, 2),
         edge_radius_m=col(edges, 3),
-        # ball-attached elements: the kernel has one constant per element for both races;
-        # their geometric mean until it takes edge_hertz_inner_n_m15 as well (they differ by
-        # 15 % for the 6003: the grooves' transverse conformity, fi 0.52 against fo 0.53,
-        # sets the contact ellipse; so each race's impact force is off by about 7 %)
-        edge_hertz_n_m15=np.sqrt(col(edges, 4) * col(edges, 6)) if edges else col(edges, 4),
+        # ball-attached elements touch both races: K against the outer race here, against
+        # the inner race in edge_hertz_inner_n_m15 (the grooves' conformity differs: fi 0.52
+        # against fo 0.53 for the 6003, 15 % apart); race elements have one constant
+        edge_hertz_n_m15=col(edges, 4),
         need_angles=bool(profile_on.any() or gaps or wins),
         edge_gap=col(edges, 5, np.int64),
         edge_hertz_inner_n_m15=col(edges, 6),

@@ -438,13 +438,13 @@ def test_edge_hertz_constant_reduces_to_the_race_constant():
     ks = [F.edge_hertz_constant(G, re, "outer_race") for re in (1e-6, 1e-5, 1e-4, 1e-3)]
     assert all(a < b for a, b in zip(ks, ks[1:], strict=False))
     # a ball element: different constants on the two races (the grooves' transverse
-    # conformity differs, fi 0.52 against fo 0.53); until the kernel takes both, the arrays
-    # carry their geometric mean for both races and the inner one in edge_hertz_inner_n_m15
+    # conformity differs, fi 0.52 against fo 0.53), each race's in its own array
     k_out = F.edge_hertz_constant(G, 5e-5, "ball", "outer")
     k_in = F.edge_hertz_constant(G, 5e-5, "ball", "inner")
     sc = _scenario([{"kind": "local_defect", "surface": "ball", "ball_index": 0, "width_mm": 0.3}])
     a = F.fault_arrays(sc.faults, G, 0)
-    np.testing.assert_allclose(a.edge_hertz_n_m15, math.sqrt(k_out * k_in), rtol=1e-14)
+    assert abs(k_in / k_out - 1) > 0.05
+    np.testing.assert_allclose(a.edge_hertz_n_m15, k_out, rtol=1e-14)
     np.testing.assert_allclose(a.edge_hertz_inner_n_m15, k_in, rtol=1e-14)
 
 
