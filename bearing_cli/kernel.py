@@ -171,7 +171,7 @@ class KernelParams(NamedTuple):
     unbalance_n: float  # rotating force on the inner ring, turning with its phi
     unbalance_phase_rad: float
     shaft_accel_rad_s2: float  # prescribed inner ring angular acceleration
-    # surfaces: profile tables (n_surfaces, n_table), 0 rows when none
+    # surfaces: periodic radius-deviation tables (a single point each when none applies)
     profile_on: np.ndarray  # (n_surfaces,) 1 where a deviation table applies
     # (n_surfaces, n_table, 4): the cubic of each table interval in the fraction f of
     # the interval, dr = c0 + f (c1 + f (c2 + f c3)) (surfaces.hermite_coefficients)
