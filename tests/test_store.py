@@ -97,7 +97,8 @@ def test_runs_table_reads_in_one_pandas_call(dataset):
 
 
 def test_signals_table_is_a_bearing_datasets_table(dataset):
-    schema = pytest.importorskip("bearing_datasets.schema")
+    from bearing_datasets import schema
+
     plan, out = dataset
     ds = store.load(out)
     table = ds.signals.table
