@@ -313,6 +313,26 @@ def antialias_filter(oversampling: int) -> np.ndarray:
     return signal.firwin(numtaps, cutoff, window=("kaiser", beta))
 
 
+def recording_pad(oversampling: int) -> int:
+    """Integrator-rate samples recorded beyond each end of the record: the FIR's length
+    rounded up to a whole number of output samples, so the record starts on an output
+    instant and the filter has settled there."""
+    n_taps = antialias_filter(oversampling).shape[0]
+    return oversampling * math.ceil(n_taps / oversampling)
+
+
+def decimate_record(x: np.ndarray, oversampling: int, n_out: int) -> np.ndarray:
+    """The recording path: ``n_out`` output samples from integrator-rate samples ``x``
+    (``n_out * oversampling`` of them plus ``recording_pad`` at each end), low-passed by
+    ``antialias_filter`` and decimated by ``oversampling`` without delay (the linear-phase
+    FIR's delay is compensated). Output sample ``k`` is at the time of ``x[pad + k q]``."""
+    q = oversampling
+    pad = recording_pad(q)
+    y = signal.resample_poly(x, 1, q, window=antialias_filter(q))
+    start = pad // q
+    return y[start : start + n_out].copy()
+
+
 @dataclass
 class RawRecord:
     """Observables at the integrator rate, before decimation."""
@@ -460,10 +480,7 @@ def simulate_model(
     fs = scenario.sensor.sample_rate_hz
     q = sim.oversampling
     fs_int = fs * q
-    fir = antialias_filter(q)
-    # integrator-rate samples recorded beyond each end of the record (a whole number of
-    # output samples, so the record starts on an output instant)
-    pad = q * math.ceil(fir.shape[0] / q)
+    pad = recording_pad(q)
 
     names = list(scenario.sensor.channels)
     kinds, indices, scales = [], [], []
@@ -506,10 +523,7 @@ def simulate_model(
     rng = np.random.default_rng([scenario.seed, 0x5E45])
     noise = scenario.sensor.noise
     for m, name in enumerate(names):
-        x = raw.values[:, m] * scales[m]
-        y = signal.resample_poly(x, 1, q, window=fir)
-        start = pad // q
-        y = y[start : start + n_out].copy()
+        y = decimate_record(raw.values[:, m] * scales[m], q, n_out)
         channel = parse_channel(name)
         level = (
             noise.accel_rms_m_s2
