@@ -11,7 +11,6 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from .faults import FaultSpec
@@ -296,13 +295,6 @@ class Scenario(_Model):
         return self.bearing.resolve()
 
 
-def _yaml_error(path: Path, exc: yaml.YAMLError) -> ScenarioError:
-    mark = getattr(exc, "problem_mark", None)
-    where = f"{path}:{mark.line + 1}:{mark.column + 1}" if mark else str(path)
-    problem = getattr(exc, "problem", None) or str(exc)
-    return ScenarioError(f"{where}: malformed YAML: {problem}")
-
-
 def format_validation_error(exc: ValidationError, source: str) -> str:
     """One line per problem: ``source: field.path: message (got value)``."""
     lines = []
@@ -321,16 +313,15 @@ def format_validation_error(exc: ValidationError, source: str) -> str:
     return "\n".join(lines)
 
 
-def read_yaml(path: str | Path) -> Any:
-    path = Path(path)
+def read_yaml(path: str | Path) -> tuple[Any, str]:
+    """``(data, text)`` of a config file, read safely (``yamlio.load``); any problem is a
+    ``ScenarioError`` naming the file."""
+    from .yamlio import ConfigFileError, load
+
     try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ScenarioError(f"{path}: cannot read the file: {exc.strerror}") from None
-    try:
-        return yaml.safe_load(text), text
-    except yaml.YAMLError as exc:
-        raise _yaml_error(path, exc) from None
+        return load(path)
+    except ConfigFileError as exc:
+        raise ScenarioError(str(exc)) from None
 
 
 def scenario_from_dict(data: Any, source: str = "scenario") -> Scenario:
