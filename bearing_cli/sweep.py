@@ -57,6 +57,7 @@ from pydantic import (
     model_validator,
 )
 
+from .sampling import DISTRIBUTIONS, SampleSpec, dist_error_hint
 from .scenario import Scenario, ScenarioError, format_validation_error, read_yaml
 
 MAX_RUNS = 1_000_000
@@ -133,6 +134,19 @@ class SweepSpec(_Model):
     repeats: Annotated[int, Field(ge=1, le=MAX_RUNS)] = Field(
         1, description="runs per grid point, each with its own seed"
     )
+    sample: SampleSpec | None = Field(
+        None, description="n runs drawn from distributions over scenario paths (one axis)"
+    )
+
+    @field_validator("sample", mode="before")
+    @classmethod
+    def _sample(cls, value):
+        if isinstance(value, dict) and isinstance(value.get("params"), dict):
+            for path, raw in value["params"].items():
+                hint = dist_error_hint(f"params.{path}", raw)
+                if hint is not None:
+                    raise ValueError(hint)
+        return value
 
     @field_validator("grid", mode="before")
     @classmethod
@@ -287,8 +301,10 @@ class SweepPlan:
         return [r.run_id for r in self.runs]
 
 
-def _axes(spec: SweepSpec, source: str) -> list[tuple[list[str], list[list[Any]]]]:
-    """Axes of the product: (paths, rows of values)."""
+def _axes(
+    spec: SweepSpec, source: str, base_seed: int = 0
+) -> list[tuple[list[str], list[list[Any]]]]:
+    """Axes of the product: (paths, rows of values); the draws of ``sample`` are one."""
     axes = []
     for path, axis in spec.grid.items():
         values = axis.values() if isinstance(axis, Range) else list(axis)
@@ -307,6 +323,8 @@ def _axes(spec: SweepSpec, source: str) -> list[tuple[list[str], list[list[Any]]
         paths = list(lists)
         rows = [list(vals) for vals in zip(*lists.values(), strict=True)]
         axes.append((paths, rows, f"sweep.zip.{g}"))
+    if spec.sample is not None:
+        axes.append((list(spec.sample.params), spec.sample.draws(base_seed), "sweep.sample"))
     seen: dict[str, str] = {}
     for paths, rows, where in axes:
         for p in paths:
@@ -372,7 +390,8 @@ def expand(data: Any, text: str, source: str) -> SweepPlan:
         from .scenario import scenario_from_dict
 
         return plan_from_scenario(scenario_from_dict(data, source), text, source)
-    axes = _axes(spec, source)
+    base_seed = data.get("seed", 0)
+    axes = _axes(spec, source, base_seed if isinstance(base_seed, int) else 0)
     repeats = spec.repeats
     n_runs = math.prod(len(rows) for _, rows, _ in axes) * repeats
     if n_runs > MAX_RUNS:
@@ -439,10 +458,15 @@ def expand(data: Any, text: str, source: str) -> SweepPlan:
 def _sweep_errors(exc: ValidationError, source: str) -> str:
     lines = []
     for err in exc.errors():
-        loc = ".".join(["sweep", *(str(p) for p in err["loc"])])
+        parts = [str(p) for p in err["loc"]]
+        if len(parts) > 3 and parts[:2] == ["sample", "params"] and parts[3] in DISTRIBUTIONS:
+            del parts[3]  # the union's tag: the path and the field say it all
+        loc = ".".join(["sweep", *parts])
         msg = err["msg"].removeprefix("Value error, ")
         if err["type"] == "extra_forbidden":
-            msg = "unknown key (a sweep has grid, zip and repeats)"
+            msg = "unknown key" + (
+                " (a sweep has grid, zip, sample and repeats)" if len(err["loc"]) == 1 else ""
+            )
         elif err["type"] == "value_error" and err["loc"] and err["loc"][-1] in ("grid", "zip"):
             lines.append(f"{source}: sweep.{msg}")
             continue
