@@ -114,7 +114,11 @@ def frequencies(
 
 
 # Modules that add commands with a ``register(app)`` function.
-_COMMAND_MODULES: list[str] = ["bearing_cli.cli_dataset", "bearing_cli.cli_features"]
+_COMMAND_MODULES: list[str] = [
+    "bearing_cli.cli_dataset",
+    "bearing_cli.cli_features",
+    "bearing_cli.cli_learn",
+]
 
 for _name in _COMMAND_MODULES:
     importlib.import_module(_name).register(app)

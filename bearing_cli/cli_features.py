@@ -154,7 +154,7 @@ def features(
             table = result.table
             if not len(table):
                 _fail(f"{data}: no finished run to compute features of")
-            write_table(table, output)
+            write_table(table, output, config)
             stored = f"; stored in {data}:/features" if result.stored else ""
             typer.echo(
                 f"wrote {output}: {len(table)} run(s) x {len(result.feature_columns)}"

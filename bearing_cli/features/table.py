@@ -414,14 +414,36 @@ def _lock(stack: contextlib.ExitStack, path: Path) -> None:
     store.clean_temporaries(path)  # of killed invocations, ours or a sweep's
 
 
-def write_table(table: pd.DataFrame, path: str | Path) -> Path:
-    """Write a feature table as Parquet or CSV (by suffix)."""
+CONFIG_KEY = b"bearing_feature_config"  # Parquet schema metadata: the FeatureConfig (JSON)
+
+
+def write_table(table: pd.DataFrame, path: str | Path, config: FeatureConfig | None = None) -> Path:
+    """Write a feature table as Parquet or CSV (by suffix); Parquet keeps ``config``."""
     path = check_output(path)
     if path.suffix.lower() == ".parquet":
-        table.to_parquet(path, index=False)
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        arrow = pa.Table.from_pandas(table, preserve_index=False)
+        if config is not None:
+            meta = dict(arrow.schema.metadata or {})
+            meta[CONFIG_KEY] = json.dumps(config.to_dict(), sort_keys=True).encode()
+            arrow = arrow.replace_schema_metadata(meta)
+        pq.write_table(arrow, path)
     else:
         table.to_csv(path, index=False)
     return path
+
+
+def read_table_config(path: str | Path) -> dict | None:
+    """The ``FeatureConfig`` (as a dict) stored with a Parquet feature table, if any."""
+    path = Path(path)
+    if path.suffix.lower() != ".parquet":
+        return None
+    import pyarrow.parquet as pq
+
+    meta = pq.read_schema(path).metadata or {}
+    return json.loads(meta[CONFIG_KEY]) if CONFIG_KEY in meta else None
 
 
 def read_table(path: str | Path) -> pd.DataFrame:
