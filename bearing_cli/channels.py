@@ -35,6 +35,12 @@ _BALL_QUANTITIES = {
     "cage_force_n": CONTACT_CAGE,
 }
 _BALL = re.compile(r"^ball(\d+)\.(\w+)$")
+# bodies whose state is recorded directly; the housing exists with structure.housing only
+_RIGID_BODIES = ("outer_ring", "inner_ring", "housing")
+# the accelerometer on the housing: the housing's acceleration through the sensor path
+# (bearing_cli.sensor_path), applied to the recorded housing acceleration
+SENSOR = "sensor"
+_SENSOR_QUANTITIES = ("accel_x", "accel_y")
 
 
 class Channel(NamedTuple):
@@ -49,10 +55,14 @@ def parse_channel(name: str) -> Channel:
     """Validate a channel name (``ValueError`` lists the allowed forms)."""
     allowed = (
         "outer_ring.accel_x|accel_y|disp_x|disp_y, inner_ring.accel_x|accel_y|disp_x|"
-        "disp_y, cage.speed_hz, ball<j>.inner_force_n|outer_force_n|cage_force_n|spin_hz"
+        "disp_y, housing.accel_x|accel_y|disp_x|disp_y, sensor.accel_x|accel_y, cage.speed_hz,"
+        " ball<j>.inner_force_n|outer_force_n|cage_force_n|spin_hz"
     )
     body, _, quantity = name.partition(".")
-    if body in ("outer_ring", "inner_ring") and quantity in _RING_QUANTITIES:
+    if body in _RIGID_BODIES and quantity in _RING_QUANTITIES:
+        q, unit, axis = _RING_QUANTITIES[quantity]
+        return Channel(name, q, unit, axis, body)
+    if body == SENSOR and quantity in _SENSOR_QUANTITIES:
         q, unit, axis = _RING_QUANTITIES[quantity]
         return Channel(name, q, unit, axis, body)
     if name == "cage.speed_hz":
@@ -67,10 +77,16 @@ def parse_channel(name: str) -> Channel:
 
 def observable(name: str, layout: StateLayout) -> tuple[int, int, float]:
     """``(kind, index, scale)`` of a channel for the integrator; the recorded value times
-    ``scale`` is the channel in its unit."""
+    ``scale`` is the channel in its unit (a ``sensor.*`` channel records the housing's
+    acceleration, which the simulation then sends through the sensor path)."""
     body, _, quantity = name.partition(".")
-    if body in ("outer_ring", "inner_ring"):
-        b = OUTER_RING if body == "outer_ring" else INNER_RING
+    if body in _RIGID_BODIES or body == SENSOR:
+        if body in ("housing", SENSOR):
+            if not layout.housing:
+                raise ValueError(f"channel {name!r} needs a housing (structure.housing)")
+            b = layout.housing_body
+        else:
+            b = OUTER_RING if body == "outer_ring" else INNER_RING
         k = 0 if quantity.endswith("x") else 1
         if quantity.startswith("accel"):
             return DERIVATIVE, layout.vel(b, k), 1.0

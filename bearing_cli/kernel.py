@@ -17,6 +17,12 @@ ramp): its ``phi''`` is set, not computed. Every other DoF obeys
 ground on each DoF (zero stiffness or damping allowed), gravity, a static radial load
 and a rotating unbalance on the inner ring.
 
+Housing (optional, ``p.housing``): a rigid body with three more DoFs appended after the
+balls (``q[9 + 3 Z + k]``). The outer ring's spring-damper then runs to the housing
+instead of ground, ``f = -k (q_o - q_h) - c (q_o' - q_h')`` on the ring and ``-f`` on
+the housing, and the housing's own spring-damper runs to ground. Without a housing the
+state and every operation are those of the model without this option.
+
 Contacts
 --------
 * Ball-race (inner and outer): Hertz point contact ``Q = K delta^1.5`` with
@@ -200,6 +206,9 @@ class KernelParams(NamedTuple):
     ball_profiles: bool  # a ball surface has a deviation table
     outer_angles: bool  # the outer contacts need their angles (a profile, gap or window)
     inner_angles: bool  # the same for the inner contacts
+    # a housing body after the balls: the outer ring's support (DoFs 3-5) runs to it and
+    # its own support (``support_*[housing_dof(Z) + k]``) to ground
+    housing: bool
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -453,6 +462,20 @@ def _pocket_contacts(y, work, nd, rm, clearance, k_hertz, chi):
         torque[j] = rm * (pc * q * ny - ps * q * nx)
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _housing_supports(p, y, acc, nd, h0):
+    """Forces of the housing's spring-dampers (``h0``: its first DoF): the outer ring's
+    support runs to the housing (``acc[3 + k]`` holds ``-k q_o - c q_o'`` on entry), the
+    housing carries the reaction, its own support to ground and its weight."""
+    for k in range(3):
+        o = OUTER_RING * 3 + k
+        h = h0 + k
+        acc[o] += p.support_stiffness[o] * y[h] + p.support_damping[o] * y[nd + h]
+        acc[h] = -acc[o] - p.support_stiffness[h] * y[h] - p.support_damping[h] * y[nd + h]
+    acc[h0] += p.mass[h0] * p.gravity_x_m_s2
+    acc[h0 + 1] += p.mass[h0 + 1] * p.gravity_y_m_s2
+
+
 # _nrt=False: no reference counting (rhs allocates nothing); see the module docstring
 @njit(cache=True, error_model="numpy", _nrt=False)
 def rhs(t, y, p, dydt, work, outer_only=False):
@@ -466,7 +489,7 @@ def rhs(t, y, p, dydt, work, outer_only=False):
     exact and every other entry of ``dydt`` is incomplete. The integrator uses it at the
     recording instants when only outer-ring accelerations are recorded."""
     z = p.n_balls
-    nd = 3 * (z + 3)
+    nd = 3 * (z + 3) + (3 if p.housing else 0)
     bx0, by0, bphi0 = FIRST_BALL_DOF, FIRST_BALL_DOF + z, FIRST_BALL_DOF + 2 * z
     rb = p.ball_radius_m
     ri = p.inner_race_radius_m
@@ -478,6 +501,8 @@ def rhs(t, y, p, dydt, work, outer_only=False):
     # supports act on the rings and the cage (the balls have none: they ride on contacts)
     for k in range(9):
         acc[k] = -p.support_stiffness[k] * y[k] - p.support_damping[k] * y[nd + k]
+    if p.housing:
+        _housing_supports(p, y, acc, nd, FIRST_BALL_DOF + 3 * z)  # layout.housing_dof
     for b in range(3):
         acc[3 * b] += p.mass[3 * b] * p.gravity_x_m_s2
         acc[3 * b + 1] += p.mass[3 * b + 1] * p.gravity_y_m_s2

@@ -4,7 +4,8 @@ See ``kernel.py`` for the full description of the state: bodies ``0`` inner ring
 outer ring, ``2`` cage, ``3 + j`` ball ``j``; three DoFs (x, y, phi) each; ``y = [q, q']``.
 The rings and the cage come first, body by body; the balls follow coordinate by
 coordinate (all x, then all y, then all phi), so the kernel's loops over the balls read
-and write contiguous memory.
+and write contiguous memory. An optional housing (body ``3 + Z``, between the outer ring
+and ground) comes last, so a model without one keeps exactly today's state.
 """
 
 from __future__ import annotations
@@ -70,12 +71,23 @@ def work_lanes(n_balls: int) -> int:
     return max(16, -(-n_balls // 8) * 8)
 
 
+def housing_dof(n_balls: int) -> int:
+    """Index in q of the housing's x coordinate (y and phi follow), after the balls."""
+    return FIRST_BALL_DOF + 3 * n_balls
+
+
 class StateLayout(NamedTuple):
     n_balls: int
+    housing: bool = False  # a housing body between the outer ring and ground
+
+    @property
+    def housing_body(self) -> int:
+        """Body index of the housing (only meaningful when ``housing``)."""
+        return FIRST_BALL_BODY + self.n_balls
 
     @property
     def n_bodies(self) -> int:
-        return self.n_balls + 3
+        return self.n_balls + 3 + int(self.housing)
 
     @property
     def n_dof(self) -> int:
@@ -89,6 +101,8 @@ class StateLayout(NamedTuple):
         """Index of coordinate ``k`` (0 x, 1 y, 2 phi) of ``body`` in the state."""
         if body < FIRST_BALL_BODY:
             return 3 * body + k
+        if self.housing and body == self.housing_body:
+            return housing_dof(self.n_balls) + k
         return FIRST_BALL_DOF + k * self.n_balls + body - FIRST_BALL_BODY
 
     def vel(self, body: int, k: int) -> int:

@@ -15,6 +15,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from .faults import FaultSpec
 from .geometry import BearingGeometry, catalog_names, geometry_errors, lookup_bearing
+from .sensor_path import NoiseFloorSpec, SensorPathSpec
 
 
 class ScenarioError(ValueError):
@@ -205,17 +206,43 @@ class ContactSpec(_Model):
     cage_young_modulus_gpa: PositiveFloat = Field(207.5, description="cage material, GPa")
 
 
+class HousingSpec(_Model):
+    """A rigid housing between the outer ring and ground (the sensor's body)."""
+
+    mass_kg: PositiveFloat = Field(description="mass of the housing, kg")
+    inertia_kg_m2: PositiveFloat = Field(description="polar moment of inertia, kg m^2")
+    support: SupportSpec = Field(description="spring-damper of the housing to ground")
+
+    @model_validator(mode="after")
+    def _carried(self):
+        s = self.support
+        if s.stiffness_x_n_per_m <= 0 or s.stiffness_y_n_per_m <= 0:
+            raise ValueError(
+                "support.stiffness_x_n_per_m and stiffness_y_n_per_m must be > 0: the housing"
+                " carries the bearing's load to ground"
+            )
+        return self
+
+
 class StructureSpec(_Model):
     inner_ring: BodySpec = Field(default_factory=BodySpec, description="ring and shaft")
-    outer_ring: BodySpec = Field(default_factory=_housing, description="ring on its housing")
+    outer_ring: BodySpec = Field(
+        default_factory=_housing,
+        description="ring on its support: to ground, or to the housing when there is one",
+    )
     cage: BodySpec = Field(default_factory=_cage)
     contact: ContactSpec = Field(default_factory=ContactSpec)
+    housing: HousingSpec | None = Field(
+        None, description="housing body between the outer ring and ground; none: ring on ground"
+    )
 
 
 CHANNEL_HELP = (
     "outer_ring.accel_x|y, inner_ring.accel_x|y (m/s^2), outer_ring.disp_x|y, "
     "inner_ring.disp_x|y (m), cage.speed_hz, ball<j>.inner_force_n|outer_force_n|cage_force_n"
-    " (N), ball<j>.spin_hz (absolute spin, Hz)"
+    " (N), ball<j>.spin_hz (absolute spin, Hz); with structure.housing also housing.accel_x|y"
+    " (m/s^2), housing.disp_x|y (m) and sensor.accel_x|y (housing acceleration through"
+    " sensor.path, plus sensor.noise_floor, m/s^2)"
 )
 
 
@@ -231,6 +258,13 @@ class SensorSpec(_Model):
         description=CHANNEL_HELP,
     )
     noise: NoiseSpec = Field(default_factory=NoiseSpec)
+    path: SensorPathSpec = Field(
+        default_factory=SensorPathSpec,
+        description="housing -> sensor: gain, direct transmission, structural modes",
+    )
+    noise_floor: NoiseFloorSpec = Field(
+        default_factory=NoiseFloorSpec, description="coloured noise of the sensor.* channels"
+    )
 
     @field_validator("channels")
     @classmethod
@@ -289,7 +323,26 @@ class Scenario(_Model):
         check_faults(
             self.faults, geometry, self.operating.shaft_speed_hz, self.sensor.sample_rate_hz
         )
+        self._check_sensor_path()
         return self
+
+    def _check_sensor_path(self):
+        needs_housing = [
+            c for c in self.sensor.channels if c.partition(".")[0] in ("housing", "sensor")
+        ]
+        if needs_housing and self.structure.housing is None:
+            raise ValueError(
+                f"sensor.channels: {', '.join(needs_housing)} need a housing: add"
+                " structure.housing (mass_kg, inertia_kg_m2, support)"
+            )
+        rate = self.sensor.sample_rate_hz * self.simulation.oversampling
+        for i, mode in enumerate(self.sensor.path.modes):
+            if mode.frequency_hz >= 0.5 * rate:
+                raise ValueError(
+                    f"sensor.path.modes.{i}.frequency_hz: {mode.frequency_hz:g} Hz must lie"
+                    f" below half the integrator output rate ({0.5 * rate:g} Hz ="
+                    " sample_rate_hz x oversampling / 2)"
+                )
 
     def geometry(self) -> BearingGeometry:
         return self.bearing.resolve()

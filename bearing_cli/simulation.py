@@ -18,10 +18,11 @@ import numpy as np
 from scipy import signal
 
 from . import integrator
-from .channels import DERIVATIVE, STATE, observable, parse_channel
+from .channels import DERIVATIVE, SENSOR, STATE, observable, parse_channel
 from .faults import fault_arrays, scenario_label
 from .geometry import BearingGeometry, BearingMasses, bearing_masses, kinematic_frequencies
 from .hertz import hertz_constant, sphere_on_flat_constant
+from .housing import fill_housing, housing_masses, static_outer_support
 from .kernel import (
     CAGE,
     FIRST_BALL_BODY,
@@ -35,6 +36,7 @@ from .kernel import (
 from .quasistatic import StaticProblem, StaticSolution, StaticSolutionError, solve_static
 from .result import Diagnostics, SimulationError, SimulationResult
 from .scenario import Scenario, ScenarioError
+from .sensor_path import sensor_signal
 from .surfaces import hermite_coefficients
 
 # Anti-alias FIR: flat to PASSBAND x Nyquist of the output, STOPBAND_DB down at Nyquist.
@@ -116,9 +118,9 @@ def build_model(scenario: Scenario) -> Model:
     """Geometry, masses, kernel parameters and quasi-static initial state of a scenario."""
     g = scenario.geometry()
     z = g.n_balls
-    layout = StateLayout(z)
-    nd = layout.n_dof
     st = scenario.structure
+    layout = StateLayout(z, housing=st.housing is not None)
+    nd = layout.n_dof
     op = scenario.operating
     masses = bearing_masses(g)
 
@@ -138,6 +140,8 @@ def build_model(scenario: Scenario) -> Model:
             mass[layout.pos(body, dof)] = mass_dof
             stiffness[layout.pos(body, dof)] = k_dof
             damping[layout.pos(body, dof)] = c_dof
+    if st.housing is not None:
+        fill_housing(st.housing, layout, mass, stiffness, damping)
     ball = masses.ball
     for j in range(z):
         for dof, mass_dof in enumerate((ball.mass_kg, ball.mass_kg, ball.inertia_kg_m2)):
@@ -201,6 +205,7 @@ def build_model(scenario: Scenario) -> Model:
         unbalance_n=op.unbalance_n,
         unbalance_phase_rad=math.radians(op.unbalance_phase_deg),
         shaft_accel_rad_s2=shaft_accel,
+        housing=layout.housing,
         **_kernel_fault_fields(arrays),
     )
 
@@ -213,6 +218,7 @@ def build_model(scenario: Scenario) -> Model:
         [math.cos(params.unbalance_phase_rad), math.sin(params.unbalance_phase_rad)]
     )
     psi0 = la if op.radial_load_n > 0 else 0.0
+    outer_support = static_outer_support(layout, mass, stiffness, gravity)
     problem = StaticProblem(
         ball_angles_rad=psi0 + angles,
         ball_radius_m=rb,
@@ -223,9 +229,9 @@ def build_model(scenario: Scenario) -> Model:
         centrifugal_n=ball_m * r_orbit * cage_w**2,
         ball_weight_n=ball_m * gravity,
         inner_force_n=load + unbalance + mass[0] * gravity,
-        outer_force_n=mass[3] * gravity,
+        outer_force_n=mass[3] * gravity + outer_support.extra_force_n,
         inner_support_n_per_m=stiffness[0:2],
-        outer_support_n_per_m=stiffness[3:5],
+        outer_support_n_per_m=outer_support.stiffness_n_per_m,
     )
     try:
         static = solve_static(problem)
@@ -256,6 +262,9 @@ def build_model(scenario: Scenario) -> Model:
     y0 = np.zeros(layout.n_state)
     y0[layout.pos(INNER_RING, 0) : layout.pos(INNER_RING, 0) + 2] = static.inner_xy_m
     y0[layout.pos(OUTER_RING, 0) : layout.pos(OUTER_RING, 0) + 2] = static.outer_xy_m
+    if layout.housing:
+        h0 = layout.pos(layout.housing_body, 0)
+        y0[h0 : h0 + 2] = outer_support.housing_xy_m(static.outer_xy_m)
     y0[layout.pos(CAGE, 2)] = psi0
     y0[layout.vel(INNER_RING, 2)] = w0
     y0[layout.vel(CAGE, 2)] = cage_w
@@ -363,7 +372,10 @@ def integrate_model(
     after each."""
     sim = model.scenario.simulation
     atol, rel = tolerances(model.layout, sim.rtol)
-    outer_accel = {model.layout.vel(OUTER_RING, 0), model.layout.vel(OUTER_RING, 1)}
+    lay = model.layout
+    outer_accel = {lay.vel(OUTER_RING, 0), lay.vel(OUTER_RING, 1)}
+    if lay.housing:  # the housing's forces are its supports': exact in outer_only mode
+        outer_accel |= {lay.vel(lay.housing_body, 0), lay.vel(lay.housing_body, 1)}
     # only outer-ring accelerations need the right-hand side: evaluate just its forces
     outer_only = all(
         kind == STATE or (kind == DERIVATIVE and int(index) in outer_accel)
@@ -442,6 +454,7 @@ def resolved_parameters(model: Model) -> dict:
             "inner_ring": float(model.params.mass[0]),
             "outer_ring": float(model.params.mass[3]),
             "cage": float(model.params.mass[6]),
+            **housing_masses(model.layout, model.params.mass),
         },
         "hertz_n_m15": {"inner": model.inner_hertz_n_m15, "outer": model.outer_hertz_n_m15},
         "shaft_speed_hz": sc.operating.shaft_speed_hz,
@@ -523,7 +536,16 @@ def simulate_model(
     rng = np.random.default_rng([scenario.seed, 0x5E45])
     noise = scenario.sensor.noise
     for m, name in enumerate(names):
-        y = decimate_record(raw.values[:, m] * scales[m], q, n_out)
+        x = raw.values[:, m] * scales[m]
+        if name.partition(".")[0] == SENSOR:  # the housing's acceleration, via the path
+            x = sensor_signal(
+                x,
+                fs_int,
+                scenario.sensor.path,
+                scenario.sensor.noise_floor,
+                np.random.default_rng([scenario.seed, 0x5E45, m + 1]),
+            )
+        y = decimate_record(x, q, n_out)
         channel = parse_channel(name)
         level = (
             noise.accel_rms_m_s2

@@ -76,7 +76,12 @@ DONE, FAILED, ERROR = "done", "failed", "error"
 STATUSES = (DONE, FAILED, ERROR)
 
 # Sensor position of each body's channels in the bearing-datasets vocabulary.
-SENSOR_MOUNTING = {"outer_ring": "outer_ring", "inner_ring": "shaft"}
+SENSOR_MOUNTING = {
+    "outer_ring": "outer_ring",
+    "inner_ring": "shaft",
+    "housing": "housing",
+    "sensor": "housing",  # the accelerometer on the housing (bearing_cli.sensor_path)
+}
 
 # Notes for the columns that bearing-datasets does not define (``schema.describe``).
 COLUMN_NOTES = {

@@ -1,0 +1,176 @@
+"""The measurement path from the housing to the accelerometer: structural modes, the
+sensor's gain and a coloured noise floor.
+
+A real accelerometer does not sit on the outer ring: on the CWRU rig it is screwed to
+the motor casing, so an impact in the bearing reaches it through the housing and the
+casing's resonances, and it records on top of the machine's ambient vibration and its
+own electronic noise. The housing itself is a body of the multibody model
+(``structure.housing``); this module maps its acceleration ``a_h`` to the sensor signal
+
+    a_s = G [ d a_h + sum_i H_i a_h ] + n_e,
+    H_i(s) = g_i 2 zeta_i w_i s / (s^2 + 2 zeta_i w_i s + w_i^2),
+
+a modal superposition (Ewins, *Modal Testing*, 2000, ch. 2): a direct (rigid) term ``d``
+and one band-pass per structural mode ``i`` of natural frequency ``w_i = 2 pi f_i``,
+damping ratio ``zeta_i`` and modal gain ``g_i``. This form of ``H_i`` peaks at exactly
+``w_i`` with ``|H_i| = g_i`` and has the half-power bandwidth ``2 zeta_i f_i``, so
+``g_i`` and ``zeta_i`` read directly off a measured spectrum. ``G`` is the sensor gain.
+
+The noise floor adds, at the integrator rate and before the anti-alias filter (so the
+record's band edge treats it as it treats the signal):
+* ambient vibration of the housing, a white acceleration of one-sided PSD ``S_a``
+  that goes through the same path (so it carries the casing resonances, as a healthy
+  record does);
+* the sensor's electronic noise: white ``S_w`` plus a ``1/f`` part ``S_p (1 kHz / f)``.
+All levels are one-sided power spectral densities in (m/s^2)^2/Hz, so a floor means the
+same at any sample rate. The modes are discretised by the bilinear transform with the
+natural frequency pre-warped (Oppenheim & Schafer, *Discrete-Time Signal Processing*,
+sec. 7.1), so the digital peak sits at ``f_i`` with gain ``g_i`` exactly.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+from scipy import signal
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", validate_default=True)
+
+
+class ModeSpec(_Model):
+    """One structural mode between housing and sensor."""
+
+    frequency_hz: float = Field(gt=0, allow_inf_nan=False, description="natural frequency, Hz")
+    damping_ratio: float = Field(gt=0, lt=1, description="modal damping ratio zeta")
+    gain: float = Field(
+        ge=0, allow_inf_nan=False, description="modal gain: |H| at the natural frequency"
+    )
+
+
+class SensorPathSpec(_Model):
+    """Housing acceleration -> sensor: ``G (d a_h + sum_i H_i a_h)``."""
+
+    gain: float = Field(1.0, gt=0, allow_inf_nan=False, description="sensor gain G")
+    direct_gain: float = Field(
+        1.0, ge=0, allow_inf_nan=False, description="rigid transmission d of the housing motion"
+    )
+    modes: list[ModeSpec] = Field(default_factory=list, description="structural modes")
+
+
+class NoiseFloorSpec(_Model):
+    """Coloured noise floor of the sensor channels; one-sided PSDs in (m/s^2)^2/Hz."""
+
+    ambient_psd_m2_s4_per_hz: float = Field(
+        0.0, ge=0, allow_inf_nan=False, description="white ambient housing vibration, via the path"
+    )
+    white_psd_m2_s4_per_hz: float = Field(
+        0.0, ge=0, allow_inf_nan=False, description="white electronic noise of the sensor"
+    )
+    pink_psd_at_1khz_m2_s4_per_hz: float = Field(
+        0.0, ge=0, allow_inf_nan=False, description="1/f noise, its PSD at 1 kHz"
+    )
+    pink_low_hz: float = Field(
+        1.0, gt=0, allow_inf_nan=False, description="below this the 1/f noise stays flat, Hz"
+    )
+
+
+def mode_filter(mode: ModeSpec, rate_hz: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(b, a)`` of the digital band-pass of one mode at ``rate_hz``: the bilinear
+    transform of ``g 2 zeta w s / (s^2 + 2 zeta w s + w^2)`` with ``w`` pre-warped, so
+    the peak is at ``frequency_hz`` with gain ``gain``."""
+    nyquist = 0.5 * rate_hz
+    if not 0 < mode.frequency_hz < nyquist:
+        raise ValueError(
+            f"mode at {mode.frequency_hz:g} Hz: needs to lie below the {nyquist:g} Hz Nyquist"
+            " frequency of the rate it is applied at"
+        )
+    w = 2 * rate_hz * math.tan(math.pi * mode.frequency_hz / rate_hz)  # pre-warped
+    two_zeta_w = 2 * mode.damping_ratio * w
+    return signal.bilinear([mode.gain * two_zeta_w, 0.0], [1.0, two_zeta_w, w * w], fs=rate_hz)
+
+
+def path_response(path: SensorPathSpec, freq_hz: np.ndarray) -> np.ndarray:
+    """The continuous-time transfer ``G (d + sum_i H_i(j 2 pi f))`` (complex)."""
+    s = 2j * np.pi * np.asarray(freq_hz, dtype=float)
+    total = np.full(s.shape, complex(path.direct_gain))
+    for m in path.modes:
+        w = 2 * np.pi * m.frequency_hz
+        total += (
+            m.gain * 2 * m.damping_ratio * w * s / (s * s + 2 * m.damping_ratio * w * s + w * w)
+        )
+    return path.gain * total
+
+
+def settling_samples(path: SensorPathSpec, rate_hz: float) -> int:
+    """Samples for the slowest mode's free response to decay by e^-6 (about 0.25 %)."""
+    if not path.modes:
+        return 0
+    slowest = min(m.damping_ratio * 2 * np.pi * m.frequency_hz for m in path.modes)
+    return int(math.ceil(6.0 / slowest * rate_hz))
+
+
+def apply_path(accel: np.ndarray, rate_hz: float, path: SensorPathSpec) -> np.ndarray:
+    """The sensor signal of the housing acceleration ``accel`` sampled at ``rate_hz``.
+
+    The mode filters start from the state a time-reversed copy of the record's start
+    leaves them in (the padding of ``scipy.signal.filtfilt``), so the record opens in a
+    steady state instead of ringing in from rest."""
+    x = np.asarray(accel, dtype=float)
+    out = path.direct_gain * x
+    if path.modes:
+        lead = min(settling_samples(path, rate_hz), x.shape[0] - 1)
+        padded = np.concatenate([2 * x[0] - x[lead:0:-1], x])
+        for m in path.modes:
+            b, a = mode_filter(m, rate_hz)
+            out = out + signal.lfilter(b, a, padded)[lead:]
+    return path.gain * out
+
+
+def pink_noise(n: int, rate_hz: float, psd_at_1khz: float, low_hz: float, rng) -> np.ndarray:
+    """Gaussian noise of one-sided PSD ``psd_at_1khz (1000 / f)`` for ``f >= low_hz``
+    (flat below, zero mean), shaped in the frequency domain."""
+    if psd_at_1khz <= 0 or n < 2:
+        return np.zeros(n)
+    freq = np.fft.rfftfreq(n, 1.0 / rate_hz)
+    target = psd_at_1khz * 1000.0 / np.maximum(freq, low_hz)
+    target[0] = 0.0
+    # white noise of unit one-sided PSD has variance rate/2; scale each bin to the target
+    white = rng.standard_normal(n) * math.sqrt(0.5 * rate_hz)
+    return np.fft.irfft(np.fft.rfft(white) * np.sqrt(target), n)
+
+
+def white_noise(n: int, rate_hz: float, psd: float, rng) -> np.ndarray:
+    """Gaussian white noise of one-sided PSD ``psd`` at ``rate_hz`` (variance psd rate/2)."""
+    if psd <= 0:
+        return np.zeros(n)
+    return math.sqrt(psd * 0.5 * rate_hz) * rng.standard_normal(n)
+
+
+def sensor_signal(
+    housing_accel: np.ndarray,
+    rate_hz: float,
+    path: SensorPathSpec,
+    floor: NoiseFloorSpec,
+    rng: np.random.Generator,
+) -> np.ndarray:
+    """Housing acceleration at ``rate_hz`` -> sensor signal with its noise floor (same
+    rate; the caller low-passes and decimates)."""
+    n = housing_accel.shape[0]
+    ambient = white_noise(n, rate_hz, floor.ambient_psd_m2_s4_per_hz, rng)
+    out = apply_path(housing_accel + ambient, rate_hz, path)
+    out += white_noise(n, rate_hz, floor.white_psd_m2_s4_per_hz, rng)
+    out += pink_noise(n, rate_hz, floor.pink_psd_at_1khz_m2_s4_per_hz, floor.pink_low_hz, rng)
+    return out
+
+
+def floor_psd(freq_hz: np.ndarray, path: SensorPathSpec, floor: NoiseFloorSpec) -> np.ndarray:
+    """One-sided PSD of the noise floor alone at the sensor (before the anti-alias filter):
+    ``S_a |path|^2 + S_w + S_p 1000 / max(f, f_low)``."""
+    f = np.asarray(freq_hz, dtype=float)
+    ambient = floor.ambient_psd_m2_s4_per_hz * np.abs(path_response(path, f)) ** 2
+    pink = floor.pink_psd_at_1khz_m2_s4_per_hz * 1000.0 / np.maximum(f, floor.pink_low_hz)
+    return ambient + floor.white_psd_m2_s4_per_hz + pink
