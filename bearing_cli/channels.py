@@ -50,9 +50,16 @@ class Channel(NamedTuple):
     axis: str  # x / y / none
     body: str
 
+    @property
+    def ball_index(self) -> int | None:
+        """The ball a ball channel belongs to (None for the rings and the cage)."""
+        match = re.fullmatch(r"ball(\d+)", self.body)
+        return int(match.group(1)) if match else None
+
 
 def parse_channel(name: str) -> Channel:
-    """Validate a channel name (``ValueError`` lists the allowed forms)."""
+    """Validate a channel name (``ValueError`` lists the allowed forms). Ball numbers are
+    normalised (``ball08`` and ``ball8`` are the same channel, named ``ball8``)."""
     allowed = (
         "outer_ring.accel_x|accel_y|disp_x|disp_y, inner_ring.accel_x|accel_y|disp_x|"
         "disp_y, housing.accel_x|accel_y|disp_x|disp_y, sensor.accel_x|accel_y, cage.speed_hz,"
@@ -68,10 +75,12 @@ def parse_channel(name: str) -> Channel:
     if name == "cage.speed_hz":
         return Channel(name, "speed", "Hz", "none", "cage")
     match = _BALL.match(name)
-    if match and match.group(2) in _BALL_QUANTITIES:
-        return Channel(name, "force", "N", "radial", f"ball{match.group(1)}")
-    if match and match.group(2) == "spin_hz":
-        return Channel(name, "speed", "Hz", "none", f"ball{match.group(1)}")
+    if match:
+        ball, quantity = f"ball{int(match.group(1))}", match.group(2)
+        if quantity in _BALL_QUANTITIES:
+            return Channel(f"{ball}.{quantity}", "force", "N", "radial", ball)
+        if quantity == "spin_hz":
+            return Channel(f"{ball}.{quantity}", "speed", "Hz", "none", ball)
     raise ValueError(f"unknown channel {name!r}; allowed: {allowed}")
 
 

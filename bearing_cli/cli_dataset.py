@@ -311,5 +311,14 @@ def json_schema() -> dict:
         "$ref": "#/$defs/SweepSpec",
         "description": "optional: expand this scenario into a grid of runs (bearing sweep)",
     }
+    # `bearing: 6003` (a catalogue name, a YAML string or number) is the short form of
+    # `bearing: {catalog: 6003}` (``Scenario._bearing_name``)
+    spec = schema["properties"]["bearing"]
+    schema["properties"]["bearing"] = {
+        "anyOf": [
+            spec,
+            {"type": ["string", "integer"], "description": "catalogue designation, e.g. 6003"},
+        ]
+    }
     schema["$schema"] = "https://json-schema.org/draft/2020-12/schema"
     return schema

@@ -145,6 +145,17 @@ def geometry_errors(g: BearingGeometry) -> list[tuple[str, str]]:
             errors.append((key, f"must be {allowed}, got {value:g}"))
     if not (math.isfinite(g.poisson_ratio) and 0 <= g.poisson_ratio < 0.5):
         errors.append(("poisson_ratio", f"must lie in [0, 0.5), got {g.poisson_ratio:g}"))
+    if g.catalog_mass_kg is not None and not errors:
+        balls = g.n_balls * g.density_kg_m3 * math.pi * g.ball_diameter_m**3 / 6.0
+        least = balls / (1.0 - CAGE_MASS_SHARE)
+        if not (math.isfinite(g.catalog_mass_kg) and g.catalog_mass_kg > least):
+            errors.append(
+                (
+                    "catalog_mass_kg",
+                    f"{g.catalog_mass_kg:g} kg leaves nothing for the rings: the balls and"
+                    f" the cage alone weigh {least:.4g} kg",
+                )
+            )
     return errors
 
 

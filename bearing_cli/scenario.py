@@ -11,7 +11,15 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 from .faults import FaultSpec
 from .geometry import BearingGeometry, catalog_names, geometry_errors, lookup_bearing
@@ -31,26 +39,56 @@ NonNegFloat = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
 
 
+def Ranged(low: float, high: float, unit: str, low_open: bool = False):  # noqa: N802
+    """A finite float in ``[low, high]`` (``(low, high]`` when ``low_open``), ``unit`` for
+    the message. The ranges are wide (they cover bearings from miniature to large and
+    every common bearing material) but keep the model's numbers finite: what is outside
+    them is a typo or a unit mistake, refused with the range in the message."""
+    bracket = "(" if low_open else "["
+
+    def check(value: float) -> float:
+        inside = (value > low if low_open else value >= low) and value <= high
+        if not inside:
+            raise ValueError(f"must lie in {bracket}{low:g}, {high:g}] {unit}".rstrip())
+        return value
+
+    bounds = {"exclusiveMinimum" if low_open else "minimum": low, "maximum": high}
+    return Annotated[
+        float, Field(allow_inf_nan=False, json_schema_extra=bounds), AfterValidator(check)
+    ]
+
+
+Length_mm = Ranged(0.1, 5000, "mm")
+
+
 class BearingSpec(_Model):
     """A catalogue bearing (``catalog``) with optional overrides, or a custom geometry."""
 
     catalog: str | None = Field(None, description="catalogue designation, e.g. 6003, 6205-2RS")
     name: str | None = Field(None, description="name of a custom bearing")
     n_balls: int | None = Field(None, ge=1, le=100, description="number of balls Z")
-    ball_diameter_mm: float | None = Field(None, description="ball diameter Dw, mm")
-    pitch_diameter_mm: float | None = Field(None, description="pitch diameter dm, mm")
-    inner_groove_ratio: float | None = Field(None, description="inner groove radius / Dw")
-    outer_groove_ratio: float | None = Field(None, description="outer groove radius / Dw")
-    clearance_um: float | None = Field(
+    ball_diameter_mm: Length_mm | None = Field(None, description="ball diameter Dw, mm")
+    pitch_diameter_mm: Length_mm | None = Field(None, description="pitch diameter dm, mm")
+    inner_groove_ratio: float | None = Field(
+        None, allow_inf_nan=False, description="inner groove radius / Dw, in (0.5, 0.6)"
+    )
+    outer_groove_ratio: float | None = Field(
+        None, allow_inf_nan=False, description="outer groove radius / Dw, in (0.5, 0.6)"
+    )
+    clearance_um: Ranged(-1000, 1000, "um") | None = Field(
         None, description="diametral clearance Pd = d_o - d_i - 2 Dw (ISO radial clearance), um"
     )
-    bore_mm: float | None = Field(None, description="bore diameter d, mm")
-    outer_diameter_mm: float | None = Field(None, description="outer diameter D, mm")
-    width_mm: float | None = Field(None, description="width B, mm")
-    young_modulus_gpa: float | None = Field(None, description="Young's modulus of the steel, GPa")
-    poisson_ratio: float | None = Field(None, description="Poisson's ratio")
-    density_kg_m3: float | None = Field(None, description="density, kg/m^3")
-    catalog_mass_kg: float | None = Field(
+    bore_mm: Length_mm | None = Field(None, description="bore diameter d, mm")
+    outer_diameter_mm: Length_mm | None = Field(None, description="outer diameter D, mm")
+    width_mm: Length_mm | None = Field(None, description="width B, mm")
+    # polymers (PEEK 4 GPa) to tungsten carbide (620 GPa)
+    young_modulus_gpa: Ranged(1, 1000, "GPa") | None = Field(
+        None, description="Young's modulus of the steel, GPa"
+    )
+    poisson_ratio: float | None = Field(None, allow_inf_nan=False, description="Poisson's ratio")
+    # polymers (1000 kg/m^3) to tungsten carbide (15 600 kg/m^3)
+    density_kg_m3: Ranged(500, 25_000, "kg/m^3") | None = Field(None, description="density, kg/m^3")
+    catalog_mass_kg: Ranged(0, 10_000, "kg", low_open=True) | None = Field(
         None, description="total bearing mass used to scale the ring masses, kg"
     )
 
@@ -112,13 +150,13 @@ class BearingSpec(_Model):
         geometry = BearingGeometry(**base)
         errors = geometry_errors(geometry)
         if errors:
-            raise ValueError("; ".join(f"{field}: {msg}" for field, msg in errors))
+            raise ValueError("; ".join(f"bearing.{field}: {msg}" for field, msg in errors))
         return geometry
 
 
 class GravitySpec(_Model):
     enabled: bool = Field(True, description="in-plane gravity on every body")
-    acceleration_m_s2: NonNegFloat = 9.81
+    acceleration_m_s2: Ranged(0, 1000, "m/s^2") = 9.81  # up to 100 g (centrifuge rigs)
     direction_deg: FiniteFloat = Field(
         270.0, description="direction gravity points to, degrees from +x (270: -y, down)"
     )
@@ -129,11 +167,14 @@ class OperatingSpec(_Model):
     shaft_speed_end_hz: PositiveFloat | None = Field(
         None, description="speed at the end of the record for a linear ramp, Hz"
     )
-    radial_load_n: NonNegFloat = Field(0.0, description="static radial load on the inner ring, N")
+    # the model refuses loads beyond the elastic range of its bearing when it starts
+    radial_load_n: Ranged(0, 1e7, "N") = Field(
+        0.0, description="static radial load on the inner ring, N"
+    )
     radial_load_direction_deg: FiniteFloat = Field(
         270.0, description="direction of the radial load on the inner ring, degrees from +x"
     )
-    unbalance_n: NonNegFloat = Field(0.0, description="rotating unbalance force at 1x, N")
+    unbalance_n: Ranged(0, 1e7, "N") = Field(0.0, description="rotating unbalance force at 1x, N")
     unbalance_phase_deg: FiniteFloat = Field(0.0, description="unbalance phase at t = 0, degrees")
     gravity: GravitySpec = Field(default_factory=GravitySpec)
 
@@ -148,17 +189,21 @@ class OperatingSpec(_Model):
 class SupportSpec(_Model):
     """Kelvin-Voigt spring-damper from a body to ground, per degree of freedom."""
 
-    stiffness_x_n_per_m: NonNegFloat = 0.0
-    stiffness_y_n_per_m: NonNegFloat = 0.0
-    stiffness_rot_n_m_per_rad: NonNegFloat = 0.0
-    damping_x_n_s_per_m: NonNegFloat = 0.0
-    damping_y_n_s_per_m: NonNegFloat = 0.0
-    damping_rot_n_m_s_per_rad: NonNegFloat = 0.0
+    # up to ten times the stiffest steel housings (and far above a Hertz contact's
+    # 1e8-1e9 N/m); the integrator's step follows the fastest mode
+    stiffness_x_n_per_m: Ranged(0, 1e11, "N/m") = 0.0
+    stiffness_y_n_per_m: Ranged(0, 1e11, "N/m") = 0.0
+    stiffness_rot_n_m_per_rad: Ranged(0, 1e9, "N m/rad") = 0.0
+    damping_x_n_s_per_m: Ranged(0, 1e7, "N s/m") = 0.0
+    damping_y_n_s_per_m: Ranged(0, 1e7, "N s/m") = 0.0
+    damping_rot_n_m_s_per_rad: Ranged(0, 1e5, "N m s/rad") = 0.0
 
 
 class BodySpec(_Model):
-    mass_kg: PositiveFloat | None = Field(None, description="mass; default from the geometry")
-    inertia_kg_m2: PositiveFloat | None = Field(
+    mass_kg: Ranged(1e-6, 1e4, "kg") | None = Field(
+        None, description="mass; default from the geometry"
+    )
+    inertia_kg_m2: Ranged(1e-15, 1e4, "kg m^2") | None = Field(
         None, description="polar moment of inertia; default from the geometry"
     )
     support: SupportSpec = Field(default_factory=SupportSpec)
@@ -186,24 +231,26 @@ def _cage() -> BodySpec:
 
 class ContactSpec(_Model):
     hertz_method: Literal["exact", "brewe-hamrock"] = "exact"
-    damping_s_per_m: NonNegFloat = Field(
+    damping_s_per_m: Ranged(0, 100, "s/m") = Field(
         0.2, description="Hunt-Crossley coefficient chi in Q = K d^1.5 (1 + chi d'), s/m"
     )
-    traction_coefficient: NonNegFloat = Field(
+    traction_coefficient: Ranged(0, 1, "") = Field(
         0.08, description="largest traction coefficient of the ball-race contacts"
     )
-    traction_slip_ratio: PositiveFloat = Field(
+    traction_slip_ratio: Ranged(0, 1, "", low_open=True) = Field(
         0.02, description="slip ratio at which traction reaches 71 % of its largest value"
     )
-    cage_pocket_clearance_mm: PositiveFloat = Field(
+    cage_pocket_clearance_mm: Ranged(0, 10, "mm", low_open=True) = Field(
         0.1, description="radial play of a ball in its cage pocket, mm"
     )
-    cage_pocket_damping_s_per_m: NonNegFloat = Field(
+    cage_pocket_damping_s_per_m: Ranged(0, 1000, "s/m") = Field(
         5.0,
         description="Hunt-Crossley chi of the oil-lubricated pocket contacts, s/m"
         " (restitution about 0.7 at 0.1 m/s)",
     )
-    cage_young_modulus_gpa: PositiveFloat = Field(207.5, description="cage material, GPa")
+    cage_young_modulus_gpa: Ranged(0.1, 1000, "GPa") = Field(
+        207.5, description="cage material, GPa"
+    )
 
 
 class HousingSpec(_Model):
@@ -247,8 +294,13 @@ CHANNEL_HELP = (
 
 
 class NoiseSpec(_Model):
-    accel_rms_m_s2: NonNegFloat = Field(0.0, description="white sensor noise on accel channels")
-    disp_rms_m: NonNegFloat = Field(0.0, description="white noise on displacement channels")
+    # at most 10^5 g and 1 cm: beyond any accelerometer's or proximity probe's range
+    accel_rms_m_s2: Ranged(0, 1e6, "m/s^2") = Field(
+        0.0, description="white sensor noise on accel channels"
+    )
+    disp_rms_m: Ranged(0, 1e-2, "m") = Field(
+        0.0, description="white noise on displacement channels"
+    )
 
 
 class SensorSpec(_Model):
@@ -273,11 +325,12 @@ class SensorSpec(_Model):
 
         if not value:
             raise ValueError("at least one channel is needed")
-        for name in value:
-            parse_channel(name)  # raises ValueError naming the allowed channels
-        if len(set(value)) != len(value):
-            raise ValueError("channels are listed twice")
-        return value
+        # raises ValueError naming the allowed channels; ball08 -> ball8
+        names = [parse_channel(name).name for name in value]
+        twice = sorted({n for n in names if names.count(n) > 1})
+        if twice:
+            raise ValueError(f"channels listed twice: {', '.join(twice)}")
+        return names
 
 
 class SimulationSpec(_Model):
@@ -306,7 +359,17 @@ class Scenario(_Model):
     sensor: SensorSpec = Field(default_factory=SensorSpec)
     simulation: SimulationSpec
     seed: Annotated[int, Field(ge=0, lt=2**63)] = 0
-    name: str | None = Field(None, description="free name of the scenario")
+    name: str | None = Field(
+        None, max_length=200, description="free name of the scenario (printable text)"
+    )
+
+    @field_validator("name")
+    @classmethod
+    def _printable(cls, value):
+        if value is not None and not value.isprintable():
+            bad = next(c for c in value if not c.isprintable())
+            raise ValueError(f"must be printable text without control characters (found {bad!r})")
+        return value
 
     @field_validator("bearing", mode="before")
     @classmethod
@@ -324,6 +387,8 @@ class Scenario(_Model):
             self.faults, geometry, self.operating.shaft_speed_hz, self.sensor.sample_rate_hz
         )
         self._check_sensor_path()
+        check_channels(self.sensor.channels, geometry)
+        check_record_size(self.simulation, self.sensor)
         return self
 
     def _check_sensor_path(self):
@@ -348,21 +413,66 @@ class Scenario(_Model):
         return self.bearing.resolve()
 
 
+def check_channels(channels: list[str], geometry: BearingGeometry) -> None:
+    """Ball channels must name a ball of the bearing (``ValueError`` naming the field)."""
+    from .channels import parse_channel
+
+    for name in channels:
+        ball = parse_channel(name).ball_index
+        if ball is not None and ball >= geometry.n_balls:
+            raise ValueError(
+                f"sensor.channels: {name!r}: the {geometry.name} bearing has"
+                f" {geometry.n_balls} balls, ball0 to ball{geometry.n_balls - 1}"
+            )
+
+
+def record_memory_bytes(simulation: SimulationSpec, sensor: SensorSpec) -> int:
+    """Memory a run's recording needs: the integrator records every channel (and the cage
+    speed) at the output rate ``sample_rate x oversampling`` over the record, float64,
+    plus the decimated signals (see ``simulation.simulate_model``)."""
+    n_out = simulation.duration_s * sensor.sample_rate_hz
+    n_recorded = len(sensor.channels) + 1
+    return int(8 * n_out * (simulation.oversampling * (n_recorded + 1) + n_recorded))
+
+
+def check_record_size(simulation: SimulationSpec, sensor: SensorSpec) -> None:
+    """Refuse records too short to analyse or too large for memory (``limits``)."""
+    from .limits import MAX_RUN_MEMORY_BYTES, MIN_RUN_SAMPLES
+
+    fs = sensor.sample_rate_hz
+    n_samples = round(simulation.duration_s * fs)
+    if n_samples < MIN_RUN_SAMPLES:
+        raise ValueError(
+            f"simulation.duration_s: {simulation.duration_s:g} s at {fs:g} Hz gives"
+            f" {n_samples} sample(s); at least {MIN_RUN_SAMPLES} are needed (duration_s >="
+            f" {MIN_RUN_SAMPLES / fs:g} s)"
+        )
+    need = record_memory_bytes(simulation, sensor)
+    if need > MAX_RUN_MEMORY_BYTES:
+        raise ValueError(
+            f"simulation.duration_s: {simulation.duration_s:g} s at {fs:g} Hz x oversampling"
+            f" {simulation.oversampling} with {len(sensor.channels)} channel(s) needs about"
+            f" {need / 2**30:.1f} GiB of memory, more than the {MAX_RUN_MEMORY_BYTES / 2**30:g}"
+            " GiB a run may use; shorten the record, lower the sample rate, the oversampling"
+            " or the channels (or split it into several runs)"
+        )
+
+
 def format_validation_error(exc: ValidationError, source: str) -> str:
     """One line per problem: ``source: field.path: message (got value)``."""
     lines = []
     for err in exc.errors():
-        loc = ".".join(str(p) for p in err["loc"]) or "(top level)"
-        msg = err["msg"]
+        loc = ".".join(str(p) for p in err["loc"])
+        msg = err["msg"].removeprefix("Value error, ")
         if err["type"] == "extra_forbidden":
             msg = "unknown key (not part of the scenario format; see `bearing schema`)"
         value = err.get("input")
         shown = (
             ""
-            if isinstance(value, (dict, list)) or err["type"] == "missing"
+            if isinstance(value, (dict, list, BaseModel)) or err["type"] == "missing"
             else (f" (got {value!r})")
         )
-        lines.append(f"{source}: {loc}: {msg}{shown}")
+        lines.append(f"{source}: {loc}: {msg}{shown}" if loc else f"{source}: {msg}")
     return "\n".join(lines)
 
 

@@ -87,7 +87,7 @@ def test_simulate_is_reproducible(tmp_path):
             {**SHORT, "bearing": {"catalog": "6003", "ball_diameter_mm": 12}},
             ["ball_diameter_mm", "do not fit"],
         ),
-        ({**SHORT, "bearing": {"catalog": "6003", "width_mm": -3}}, ["width_mm", "> 0"]),
+        ({**SHORT, "bearing": {"catalog": "6003", "width_mm": -3}}, ["width_mm", "[0.1, 5000] mm"]),
         (
             {**SHORT, "bearing": {"catalog": "6003", "clearance_um": -20}},
             ["clearance_um", "interference"],
