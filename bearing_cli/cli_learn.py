@@ -72,6 +72,9 @@ def train_cmd(
     tables: list[Path] = typer.Argument(..., help="feature tables of simulated runs (.parquet)"),
     output: Path = typer.Option(..., "-o", "--output", help="model file to write (.joblib)"),
     channel: str = typer.Option(None, "--channel", help="channel of the features (default: first)"),
+    validate: bool = typer.Option(
+        False, "--validate", help="also score it leaving one simulated condition out at a time"
+    ),
 ):
     """Fit a scikit-learn pipeline on simulated feature tables; refuses real recordings."""
     import pandas as pd
@@ -101,6 +104,18 @@ def train_cmd(
     except (FeatureError, ModelError) as exc:
         _fail(str(exc))
     save_model(model, output)
+    if validate:
+        from .learn.validation import leave_one_condition_out
+
+        folds = leave_one_condition_out(model, table)
+        for f in folds:
+            typer.echo(
+                f"  held out {f.condition}: {f.n} runs, accuracy {100 * f.accuracy:.1f} %,"
+                f" balanced {100 * f.balanced_accuracy:.1f} %"
+            )
+        n = sum(f.n for f in folds)
+        acc = sum(f.accuracy * f.n for f in folds) / max(n, 1)
+        typer.echo(f"leave-one-condition-out (simulated): accuracy {100 * acc:.1f} % of {n} runs")
     counts = ", ".join(f"{k} {v}" for k, v in model.class_counts.items())
     typer.echo(
         f"wrote {output}: {len(model.features)} features of {model.channel} at {model.fs:g} Hz,"

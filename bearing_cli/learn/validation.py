@@ -1,0 +1,57 @@
+"""Held-out checks on simulated data: leave one operating condition out.
+
+The real fault recordings may not be used to choose anything, so the model is judged
+first on simulated runs it has not seen, grouped so that a whole operating condition is
+held out at a time: the runs are binned by shaft speed and by radial load (terciles of
+each, 9 conditions); each condition in turn is predicted by a model fitted on the other
+eight. A model that only interpolates between neighbouring runs of the same condition
+scores well on random splits and badly here.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+from sklearn.base import clone
+
+from .model import LABEL, TrainedModel
+
+
+@dataclass
+class FoldResult:
+    condition: str
+    n: int
+    accuracy: float
+    balanced_accuracy: float
+
+
+def condition_groups(table: pd.DataFrame, bins: int = 3) -> pd.Series:
+    """``speed<i>/load<j>``: tercile bins of ``speed_rpm`` and ``load``."""
+    speed = pd.qcut(table["speed_rpm"].astype(float), bins, labels=False, duplicates="drop")
+    load = pd.qcut(table["load"].astype(float), bins, labels=False, duplicates="drop")
+    return "speed" + speed.astype(str) + "/load" + load.astype(str)
+
+
+def _balanced(y: np.ndarray, p: np.ndarray) -> float:
+    return float(np.mean([np.mean(p[y == c] == c) for c in np.unique(y)]))
+
+
+def leave_one_condition_out(model: TrainedModel, table: pd.DataFrame) -> list[FoldResult]:
+    """Fit a clone of ``model.pipeline`` without each condition and predict it."""
+    prefix = model.channel + ":"
+    X = table[[prefix + f for f in model.features]].to_numpy(dtype=float)
+    y = table[LABEL].astype(str).to_numpy()
+    groups = condition_groups(table).to_numpy()
+    results = []
+    for g in sorted(set(groups)):
+        test = groups == g
+        if len(set(y[~test])) < len(set(y)):
+            continue
+        fitted = clone(model.pipeline).fit(X[~test], y[~test])
+        p = fitted.predict(X[test])
+        results.append(
+            FoldResult(g, int(test.sum()), float(np.mean(p == y[test])), _balanced(y[test], p))
+        )
+    return results

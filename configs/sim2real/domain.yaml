@@ -1,0 +1,84 @@
+# Domain randomisation of the sim-to-real training set (scripts/sim2real.py).
+#
+# One sweep per class is written from the calibrated rig (configs/sim2real/cwru_rig.yaml, or
+# `base` below when there is none) with a `sample:` section: the ranges below, drawn with a
+# scrambled Sobol design. Every range is what a real rig of this kind varies, so that the
+# classifier cannot lean on any one value of it; none was chosen by looking at real fault
+# recordings (they are test data only).
+runs_per_class: 96
+method: sobol
+seed: 2021
+duration_s: 1.0           # = the evaluation window (features of the same length)
+warmup_s: 0.05
+
+# Scenario used when no calibrated rig file exists (today's model: sensor on the outer ring).
+base:
+  name: cwru sim2real
+  bearing: 6205-2RS
+  operating: {shaft_speed_hz: 29.95, radial_load_n: 500}
+  sensor:
+    sample_rate_hz: 12000
+    channels: [outer_ring.accel_y]
+    noise: {accel_rms_m_s2: 1.0}
+  simulation: {duration_s: 1.0, warmup_s: 0.05}
+  seed: 2021
+
+# Every class: absolute ranges.
+common:
+  # CWRU measures 1720-1797 rpm (0-3 hp); widened by ~4 % each side (1650-1860 rpm) so that
+  # other records of the rig, and speed itself, are inside the training range.
+  operating.shaft_speed_hz: {dist: uniform, low: 27.5, high: 31.0}
+  # The drive-end radial load is not documented: rotor weight share (~100 N) plus coupling
+  # misalignment and belt-free motor load; 0-3 hp changes it. Log-uniform over 150-2000 N
+  # (about 1-15 % of the 6205's dynamic rating, 14.8 kN).
+  operating.radial_load_n: {dist: loguniform, low: 150, high: 2000}
+  # Traction sets the ball and cage slip: real fault lines sit 0.3-2 % below kinematic
+  # frequencies (Randall & Antoni 2011). Lubricant and temperature vary the coefficient.
+  structure.contact.traction_coefficient: {dist: uniform, low: 0.04, high: 0.12}
+  # Contact damping of the lubricant film (EHL damping ratio spread, ~x3 either side).
+  structure.contact.damping_s_per_m: {dist: loguniform, low: 0.07, high: 0.6}
+
+# Every class: spread around the calibrated (or base) value, as a factor drawn
+# log-uniformly in [1/f, f]. Structure: mounting and housing stiffness and damping vary
+# between rigs and reassemblies; noise: the sensor's floor and the ambient vibration of
+# the plant vary from day to day.
+relative:
+  structure.outer_ring.support.stiffness_x_n_per_m: 1.5
+  structure.outer_ring.support.stiffness_y_n_per_m: 1.5
+  structure.outer_ring.support.damping_x_n_s_per_m: 2.0
+  structure.outer_ring.support.damping_y_n_s_per_m: 2.0
+  sensor.noise.accel_rms_m_s2: 3.0
+
+# Per class: the fault and its ranges. EDM faults of the CWRU rig are 0.18-0.71 mm wide
+# (0.007-0.028 in); the range goes from 0.1 to 0.8 mm. Their depth (0.28 mm and more) is far
+# beyond the drop of a ball into a gap this narrow (a few um), so the ball never touches the
+# bottom and depth changes nothing: it is left out (a bottomless gap). What the edges look
+# like (a machined slot has sharp but not ideal edges) sets the impact: the edge radius is
+# randomised instead.
+classes:
+  normal:
+    faults: []
+    params: {}
+  inner:
+    faults: [{kind: local_defect, surface: inner_race, position_deg: 0, width_mm: 0.3,
+              edge_radius_mm: 0.02}]
+    params:
+      faults.0.width_mm: {dist: loguniform, low: 0.1, high: 0.8}
+      faults.0.edge_radius_mm: {dist: loguniform, low: 0.005, high: 0.05}
+      faults.0.position_deg: {dist: uniform, low: 0, high: 360}    # where it starts
+  outer:
+    faults: [{kind: local_defect, surface: outer_race, position_deg: 270, width_mm: 0.3,
+              edge_radius_mm: 0.02}]
+    params:
+      faults.0.width_mm: {dist: loguniform, low: 0.1, high: 0.8}
+      faults.0.edge_radius_mm: {dist: loguniform, low: 0.005, high: 0.05}
+      # anywhere on the race: CWRU seeds outer faults at 3, 6 (load zone) and 12 o'clock
+      faults.0.position_deg: {dist: uniform, low: 0, high: 360}
+  rolling_element:
+    faults: [{kind: local_defect, surface: ball, ball_index: 0, position_deg: 0,
+              width_mm: 0.3, edge_radius_mm: 0.02}]
+    params:
+      faults.0.width_mm: {dist: loguniform, low: 0.1, high: 0.8}
+      faults.0.edge_radius_mm: {dist: loguniform, low: 0.005, high: 0.05}
+      faults.0.ball_index: {dist: integer, low: 0, high: 8}       # which of the 9 balls
+      faults.0.position_deg: {dist: uniform, low: 0, high: 360}    # where on the ball
