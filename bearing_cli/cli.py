@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import importlib
+import math
 import sys
 import time
 from pathlib import Path
@@ -23,6 +24,28 @@ app = typer.Typer(
 
 EXIT_FAILED_RUNS = 1
 EXIT_BAD_INPUT = 2
+
+
+def _print_version(value: bool) -> None:
+    if value:
+        from importlib.metadata import PackageNotFoundError, version
+
+        try:
+            typer.echo(f"bearing {version('bearing')}")
+        except PackageNotFoundError:  # run from a source tree that is not installed
+            from . import __version__
+
+            typer.echo(f"bearing {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _options(
+    version: bool = typer.Option(
+        False, "--version", callback=_print_version, is_eager=True, help="print the version"
+    ),
+) -> None:
+    """Synthetic vibration datasets of ball bearings with and without faults."""
 
 
 def fail(message: str, code: int = EXIT_BAD_INPUT) -> None:
@@ -67,22 +90,29 @@ def simulate(
     """Simulate one scenario and write its signals, label and metadata to HDF5."""
     from . import store
     from .result import SimulationError
-    from .scenario import ScenarioError, load_scenario
+    from .scenario import ScenarioError, read_scenario
     from .simulation import simulate as run_simulation
 
-    try:
-        scenario = load_scenario(config)
-        store.check_writable(output, overwrite=force)
-    except (ScenarioError, store.StoreError) as exc:
-        fail(str(exc))
-    try:
-        with _progress(f"simulating {scenario.simulation.duration_s:g} s") as report:
-            result = run_simulation(scenario, scenario_yaml=config.read_text(), progress=report)
-    except ScenarioError as exc:  # refused by the model (e.g. loads beyond its range)
-        fail(f"{config}: {exc}")
-    except SimulationError as exc:
-        fail(f"{config}: {exc}", EXIT_FAILED_RUNS)
-    store.write_simulation(output, result, command=" ".join(["bearing", *sys.argv[1:]]))
+    with contextlib.ExitStack() as stack:
+        try:
+            scenario, text = read_scenario(config)
+            store.check_writable(output, overwrite=force)
+            # held from before the simulation to the rename: a running sweep (or another
+            # simulate) on the same output makes this one stop at once, not at the end
+            stack.enter_context(store.OutputLock(output))
+        except (ScenarioError, store.StoreError) as exc:
+            fail(str(exc))
+        try:
+            with _progress(f"simulating {scenario.simulation.duration_s:g} s") as report:
+                result = run_simulation(scenario, scenario_yaml=text, progress=report)
+        except ScenarioError as exc:  # refused by the model (e.g. loads beyond its range)
+            fail(f"{config}: {exc}")
+        except SimulationError as exc:
+            fail(f"{config}: {exc}", EXIT_FAILED_RUNS)
+        try:
+            store.write_simulation(output, result, command=" ".join(["bearing", *sys.argv[1:]]))
+        except (store.StoreError, OSError) as exc:
+            fail(f"{output}: cannot write the dataset: {exc}")
     d = result.diagnostics
     typer.echo(
         f"wrote {output}: {len(result.signals)} channel(s) x {result.n_samples} samples at"
@@ -104,8 +134,8 @@ def frequencies(
         geometry = lookup_bearing(bearing)
     except KeyError as exc:
         fail(exc.args[0])
-    if not speed > 0:
-        fail(f"--speed must be > 0 Hz, got {speed:g}")
+    if not (speed > 0 and math.isfinite(speed)):
+        fail(f"--speed must be a finite shaft speed > 0 Hz, got {speed:g}")
     f = kinematic_frequencies(geometry, speed)
     typer.echo(f"{geometry.name} at {speed:g} Hz ({60 * speed:g} rpm), rolling without slip:")
     for key in ("ftf", "bpfo", "bpfi", "bsf"):

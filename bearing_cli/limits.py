@@ -25,8 +25,9 @@ MAX_RUNS = 100_000
 # The recording in memory: output rate (sample rate x oversampling) x duration x
 # (integrated state rows + recorded channels) float64 values, plus the samples.
 MAX_RUN_MEMORY_BYTES = 8 << 30  # 8 GiB
-# Samples of a record: below this there is no spectrum to speak of.
-MIN_RUN_SAMPLES = 64
+# Samples of a record: fewer give no spectrum to speak of (and 0 gave a cage speed of
+# NaN). The feature commands need 64 per channel and skip shorter channels.
+MIN_RUN_SAMPLES = 32
 
 # --- workers (``runner``, ``features``) -------------------------------------------------
 # More workers than tasks or than cores only adds start-up time and memory.

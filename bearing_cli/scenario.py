@@ -496,12 +496,18 @@ def scenario_from_dict(data: Any, source: str = "scenario") -> Scenario:
         raise ScenarioError(format_validation_error(exc, source)) from None
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate a scenario YAML file (raises ``ScenarioError``)."""
-    data, _ = read_yaml(path)
+def read_scenario(path: str | Path) -> tuple[Scenario, str]:
+    """Read and validate a scenario YAML file: ``(scenario, text as read)`` (raises
+    ``ScenarioError``)."""
+    data, text = read_yaml(path)
     if isinstance(data, dict) and "sweep" in data:
         raise ScenarioError(
             f"{path}: has a `sweep:` section: run it with `bearing sweep {path} -o DATA.h5`"
             " (`bearing simulate` runs a single scenario)"
         )
-    return scenario_from_dict(data, str(path))
+    return scenario_from_dict(data, str(path)), text
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario YAML file (raises ``ScenarioError``)."""
+    return read_scenario(path)[0]

@@ -38,22 +38,21 @@ new complete one, never a half-written file):
 The output is only ever touched by that rename. A killed invocation leaves parts that
 the next one reuses (it resumes); a kill during assembly leaves the old output intact.
 
-Locking: ``<out>.lock`` beside the output is held with a non-blocking ``fcntl.flock``
-for the whole invocation; a second invocation on the same output fails at once
-(``LockedError``). The lock file stays (removing it would race); the kernel frees the
-lock when the holder dies, SIGKILL included.
+Locking (``lock``): ``<out>.lock`` beside the output is held with a non-blocking
+``fcntl.flock`` by every writer (``publish`` takes it for any replacement of the file);
+a second invocation on the same output fails at once (``LockedError``). The lock file is
+never followed through a symbolic link nor truncated unless it is a lock of ours.
 """
 
 from __future__ import annotations
 
 import contextlib
 import datetime as _dt
-import errno
-import fcntl
 import json
 import os
 import platform
 import shutil
+import tempfile
 import warnings
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -63,6 +62,14 @@ from typing import Any
 import h5py
 import numpy as np
 import pandas as pd
+
+# the lock lives in ``lock``; its names stay importable from here
+from .lock import LockedError as LockedError
+from .lock import OutputLock as OutputLock
+from .lock import StoreError as StoreError
+from .lock import check_lock_path as check_lock_path
+from .lock import holds as holds
+from .lock import lock_path as lock_path
 
 FORMAT = "bearing-dataset"
 FORMAT_VERSION = 1
@@ -125,21 +132,9 @@ def column_notes(df: pd.DataFrame, swept: dict[str, str] | None = None) -> dict[
     return notes
 
 
-class StoreError(Exception):
-    """A dataset path that cannot be used; the message is meant for the user's screen."""
-
-
-class LockedError(StoreError):
-    """Another invocation holds the output's lock."""
-
-
 # --- paths -----------------------------------------------------------------------------
 def parts_dir(output: Path) -> Path:
     return output.with_name(output.name + ".parts")
-
-
-def lock_path(output: Path) -> Path:
-    return output.with_name(output.name + ".lock")
 
 
 def utc_now() -> str:
@@ -172,9 +167,11 @@ def check_writable(output: Path, overwrite: bool = False, update: bool = False) 
         raise StoreError(f"{output}: cannot write: {parent} is not a directory")
     if not os.access(parent, os.W_OK | os.X_OK):
         raise StoreError(f"{output}: cannot write: no permission to create files in {parent}")
-    for side in (parts_dir(output), lock_path(output)):
-        if side.exists() and (side.is_dir() != (side == parts_dir(output))):
-            raise StoreError(f"{output}: cannot write: {side} is in the way; remove it")
+    parts = parts_dir(output)
+    if parts.is_symlink() or (parts.exists() and not parts.is_dir()):
+        raise StoreError(f"{output}: cannot write: {parts} is in the way; remove it")
+    check_lock_path(output)
+    _probe_directory(output, parent)
     if output.exists():
         if not output.is_file():
             raise StoreError(f"{output}: exists and is not a regular file")
@@ -194,40 +191,15 @@ def check_writable(output: Path, overwrite: bool = False, update: bool = False) 
             raise StoreError(f"{output}: exists; use --force to replace it")
 
 
-# --- locking ---------------------------------------------------------------------------
-class OutputLock:
-    """Exclusive, non-blocking ``flock`` on ``<out>.lock`` (``LockedError`` if taken)."""
-
-    def __init__(self, output: Path):
-        self.path = lock_path(Path(output))
-        self._fd: int | None = None
-
-    def __enter__(self) -> OutputLock:
-        fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError as exc:
-            holder = ""
-            with contextlib.suppress(OSError):
-                holder = os.pread(fd, 200, 0).decode(errors="replace").strip()
-            os.close(fd)
-            if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
-                raise LockedError(
-                    f"{self.path.with_suffix('')}: another bearing process is writing this"
-                    f" dataset ({holder or 'holder unknown'}); nothing was changed. Try again"
-                    " when it has finished."
-                ) from None
-            raise StoreError(f"{self.path}: cannot lock: {exc.strerror}") from None
-        os.ftruncate(fd, 0)
-        os.pwrite(fd, f"pid {os.getpid()} since {utc_now()}\n".encode(), 0)
-        self._fd = fd
-        return self
-
-    def __exit__(self, *exc) -> None:
-        if self._fd is not None:
-            fcntl.flock(self._fd, fcntl.LOCK_UN)
-            os.close(self._fd)
-            self._fd = None
+def _probe_directory(output: Path, parent: Path) -> None:
+    """Create and remove a file beside ``output``: the only test that a directory takes
+    new files (``os.access`` says yes for root on /proc or a read-only mount)."""
+    try:
+        fd, name = tempfile.mkstemp(dir=parent, prefix=f".{output.name}.probe-")
+    except OSError as exc:
+        raise StoreError(f"{output}: cannot write in {parent}: {exc.strerror}") from None
+    os.close(fd)
+    os.unlink(name)
 
 
 # --- provenance ------------------------------------------------------------------------
@@ -271,6 +243,17 @@ def _atomic_publish(tmp: Path, final: Path) -> None:
     fsync_path(tmp)
     os.replace(tmp, final)
     fsync_path(final.parent if str(final.parent) else Path("."))
+
+
+def publish(tmp: Path, output: Path) -> None:
+    """Replace the dataset ``output`` by the finished file ``tmp`` (fsync, atomic rename),
+    holding the output's lock (taken here unless the caller holds it), so that no writer
+    ever replaces a dataset another one is writing (``LockedError``)."""
+    if holds(output):
+        _atomic_publish(tmp, output)
+        return
+    with OutputLock(output):
+        _atomic_publish(tmp, output)
 
 
 def _tmp_name(final: Path) -> Path:
@@ -768,7 +751,7 @@ def assemble(
                         for rid in rids:
                             src_file.copy(src_file[sources[rid].group], group, name=rid)
                     count += len(rids)
-        _atomic_publish(tmp, output)
+        publish(tmp, output)
     except BaseException:
         with contextlib.suppress(OSError):
             tmp.unlink()

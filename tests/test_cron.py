@@ -230,12 +230,16 @@ def test_second_invocation_fails_at_once(tmp_path):
 @pytest.mark.parametrize("jobs", ["1", "2"])
 def test_failed_run_is_recorded_and_the_sweep_goes_on(tmp_path, jobs):
     cfg, out = tmp_path / "cfg.yaml", tmp_path / "out.h5"
-    # a huge contact damping makes the integration stiff: it hits the step limit
+    # a 1 mg outer ring on a 1e11 N/m support (a 50 MHz mode) makes the integration
+    # stiff: it hits the step limit
     cfg.write_text(
         config(
             [100],
             duration=0.002,
-            extra=("  zip:\n    - {structure.contact.damping_s_per_m: [0.2, 1.0e+5]}\n"),
+            extra=(
+                "  zip:\n    - {structure.outer_ring.mass_kg: [0.02, 1.0e-6],"
+                " structure.outer_ring.support.stiffness_x_n_per_m: [5.7e+7, 1.0e+11]}\n"
+            ),
         )
     )
     result = CliRunner().invoke(
@@ -243,12 +247,12 @@ def test_failed_run_is_recorded_and_the_sweep_goes_on(tmp_path, jobs):
     )
     assert result.exit_code == 1, result.output
     assert "1 of 2 run(s) failed" in result.output and "diverged" in result.output
-    runs = store.load(out).runs.set_index("structure__contact__damping_s_per_m")
-    assert runs.loc[0.2, "status"] == "done" and runs.loc[0.2, "error"] == ""
-    assert runs.loc[1e5, "status"] == "failed" and "diverged" in runs.loc[1e5, "error"]
-    assert runs.loc[1e5, "n_samples"] == 0 and runs.loc[1e5, "wall_time_s"] > 0
+    runs = store.load(out).runs.set_index("structure__outer_ring__mass_kg")
+    assert runs.loc[0.02, "status"] == "done" and runs.loc[0.02, "error"] == ""
+    assert runs.loc[1e-6, "status"] == "failed" and "diverged" in runs.loc[1e-6, "error"]
+    assert runs.loc[1e-6, "n_samples"] == 0 and runs.loc[1e-6, "wall_time_s"] > 0
     runs_, signals = store.load(out)
-    assert list(signals) == [runs.loc[0.2, "recording_id"]]
+    assert list(signals) == [runs.loc[0.02, "recording_id"]]
     # the failure is deterministic: kept, not recomputed, still reported
     digest = file_hash(out)
     again = sweep_in_process(cfg, out)

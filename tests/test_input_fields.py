@@ -82,7 +82,7 @@ def test_a_catalog_mass_lighter_than_the_balls_is_refused():
 
 def test_a_record_with_too_few_samples_is_refused():
     """``duration_s: 0.00001`` gave 0 samples and a cage speed of NaN."""
-    with pytest.raises(ScenarioError, match=r"gives 1 sample\(s\); at least 64"):
+    with pytest.raises(ScenarioError, match=r"gives 1 sample\(s\); at least 32"):
         scenario_from_dict(_with("simulation.duration_s", 1e-5), "cfg.yaml")
 
 

@@ -184,8 +184,7 @@ def write_dataset(
             group = f.create_group("runs")
             for rec in recordings:
                 _write_run(group.create_group(rec.recording_id), rec)
-        store.fsync_path(tmp)
-        os.replace(tmp, output)
+        store.publish(tmp, output)  # under the output's lock, like every writer
     except BaseException:
         with contextlib.suppress(OSError):
             tmp.unlink()
