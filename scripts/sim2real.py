@@ -190,6 +190,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--runs-per-class", type=int, help="override the domain file's count")
     parser.add_argument("--duration-s", type=float, help="override the run (= window) length")
     parser.add_argument("--pins", type=Path, help="extra CWRU pins (excerpts), see bearing import")
+    parser.add_argument(
+        "--no-real", action="store_true",
+        help="stop after training (held-out simulated check only; no real fault record read)",
+    )  # fmt: skip
     args = parser.parse_args(argv)
     if not args.data.is_dir():
         parser.error(f"--data {args.data}: no such folder")
@@ -209,7 +213,8 @@ def main(argv: list[str] | None = None) -> int:
     tables = stage("features", times, run_features, datasets, args.jobs)
     model = stage("train", times, run_train, tables, args.out)
     window_s = domain["duration_s"]
-    stage("evaluate", times, run_evaluate, model, files, args.pins, args.out, window_s)
+    if not args.no_real:
+        stage("evaluate", times, run_evaluate, model, files, args.pins, args.out, window_s)
     total = time.perf_counter() - started
     print("\nstage times (wall):")
     for name, seconds in times.items():

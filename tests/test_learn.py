@@ -40,7 +40,7 @@ def feature_table(n_per_class: int = 6, origin: str | None = None) -> pd.DataFra
                     "speed_rpm": 1700 + 10 * i,
                     "load": 100.0 + 50 * i,
                     "ch:kurtosis": 3 + k + 0.1 * rng.standard_normal(),
-                    "ch:env_bpfo_h1_snr_db": 5 * k + rng.standard_normal(),
+                    "ch:mb_bpfo_snr_db": 5 * k + rng.standard_normal(),
                     "ch:rms": 1.0,  # not scale-free: never used
                 }
             )
@@ -58,7 +58,7 @@ def one_line(result) -> str:
 
 def test_train_keeps_the_feature_config_labels_and_digest(tmp_path):
     model = train(feature_table(), FeatureConfig(), "d1g35t")
-    assert model.features == ["kurtosis", "env_bpfo_h1_snr_db"] and model.channel == "ch"
+    assert model.features == ["kurtosis", "mb_bpfo_snr_db"] and model.channel == "ch"
     assert model.classes == sorted(CLASSES) and model.train_digest == "d1g35t"
     assert model.fs == 12000.0 and model.window_s == 1.0
     path = save_model(model, tmp_path / "m.joblib")

@@ -11,6 +11,7 @@ import numpy as np
 import scipy.fft as sp_fft
 
 from .envelope import envelope_features
+from .multiband import multiband_features
 from .norms import DEFAULT_DERIVATIVES, DEFAULT_ORDERS, norm_features
 from .spectral import DEFAULT_BANDS_HZ, spectral_features
 from .time_domain import time_features
@@ -37,6 +38,10 @@ class FeatureConfig:
     band_hz: tuple[float, float] | None = None
     nlevel: int = 6
     channels: tuple[str, ...] | None = field(default=None)  # None: every 1-D channel
+    # band bank of ``multiband`` (None: no mb_ features)
+    multiband_width_hz: float | None = 1500.0
+    multiband_step_hz: float = 1000.0
+    multiband_max_hz: float = 20000.0
 
     def __post_init__(self):
         if any(p == 0 for p in self.orders):
@@ -52,6 +57,10 @@ class FeatureConfig:
             raise ValueError(f"slip must be in [0, 0.5), got {self.slip:g}")
         if self.harmonics < 1 or self.nlevel < 1:
             raise ValueError("harmonics and nlevel must be >= 1")
+        if self.multiband_width_hz is not None and not (
+            self.multiband_width_hz > 0 and self.multiband_step_hz > 0
+        ):
+            raise ValueError("multiband width and step must be > 0 Hz")
 
     def to_dict(self) -> dict:
         d = asdict(self)
@@ -118,6 +127,20 @@ def channel_features(
             spectrum=X,
         )
     )
+    if config.multiband_width_hz is not None:
+        out.update(
+            multiband_features(
+                x,
+                fs,
+                shaft_hz,
+                fault_hz,
+                config.multiband_width_hz,
+                config.multiband_step_hz,
+                config.slip,
+                spectrum=X,
+                max_hz=config.multiband_max_hz,
+            )
+        )
     return out
 
 

@@ -46,8 +46,10 @@ SCALE_FREE = (
     r"band_rel_\d+_\d+",
     r"kurtogram_max",
     r"env_band_sk",
-    r"env_(bpfo|bpfi|2bsf|ftf)_h\d_snr_db",
-    r"env_(bpfo|bpfi|2bsf)_h\d_sb_snr_db",
+    # envelope lines over the band bank (features.multiband); they supersede the lines of
+    # the kurtogram's single band (env_*_snr_db), which an unrelated impulsive source on a
+    # real machine can capture
+    r"mb_\w+_snr_db",
 )
 
 
