@@ -74,6 +74,9 @@ def test_every_part_the_dataset_and_their_directories_are_fsynced(tmp_path, jour
     plan = _plan()
     out = tmp_path / "out.h5"
     _sweep(plan, out)
+    # only the dataset's files (numba, for one, also renames its cache files into place)
+    mine = str(tmp_path.resolve())
+    journal[:] = [c for c in journal if c[-1].startswith(mine)]
     renames = [c for c in journal if c[0] == "replace"]
     finals = [c[2] for c in renames]
     parts = str(store.parts_dir(out).resolve())

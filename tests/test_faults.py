@@ -575,3 +575,41 @@ def test_handover_from_race_to_edge_is_continuous():
         race_only * (F.edge_hertz_constant(g, 5e-5, "outer_race") / model.params.outer_hertz_n_m15),
         rel=1e-3,
     )
+
+
+@pytest.mark.parametrize("surface, race", [("outer_race", "outer"), ("inner_race", "inner")])
+def test_gap_floor_sits_at_the_configured_depth(surface, race):
+    """A 1 mm gap 2 um deep (edges rounded at 1 um): a ball centred over it touches the floor
+    only once it has moved 2 um beyond the intact race's contact position, and then presses
+    it with the race's Hertz law, ``K (travel - 2 um)^1.5``, to 1e-9; 0.1 um short of the
+    floor it carries nothing (the edge elements, 0.5 mm away, do not reach it)."""
+    from bearing_cli.simulation import build_model
+
+    sc = _scenario(
+        [
+            {
+                "kind": "local_defect",
+                "surface": surface,
+                "width_mm": 1.0,
+                "depth_um": 2.0,
+                "edge_radius_mm": 0.001,
+                "position_deg": 270,
+            }
+        ],
+        radial_load_n=0,
+    )
+    model = build_model(sc)
+    g = model.geometry
+    row = CONTACT_OUTER if race == "outer" else CONTACT_INNER
+    k = model.params.outer_hertz_n_m15 if race == "outer" else model.params.inner_hertz_n_m15
+    sign = 1.0 if race == "outer" else -1.0
+    seat = (
+        g.outer_race_radius_m - g.ball_radius_m
+        if race == "outer"
+        else (g.inner_race_radius_m + g.ball_radius_m)
+    )
+    angle = math.radians(270)
+    f_short, c_short = _ball0_contacts(model, angle, seat + sign * 1.9e-6)
+    assert c_short[row] == 0.0 and f_short == 0.0
+    _, c_in = _ball0_contacts(model, angle, seat + sign * 3e-6)
+    assert c_in[row] == pytest.approx(k * (1e-6) ** 1.5, rel=1e-9)

@@ -1,0 +1,683 @@
+"""Curated mutation testing: does the test suite fail when the model is wrong?
+
+Each mutant is one small, meaningful change to the code (a force term with the wrong
+sign or magnitude, a filter that no longer filters, an ``fsync`` that does nothing...),
+written as (file, anchor text, replacement) with the tests that should catch it. The
+script copies the working tree to a temporary folder per worker, applies one mutant at a
+time there (numba's cache emptied, or restored from an unmutated warm copy when the
+mutated file holds no compiled code other modules inline), runs the named tests with
+``pytest -x`` and prints a kill table and ``RESULT killed=<k> of=<n>``.
+
+Anchors are exact text and must occur exactly once (or ``count`` times) in their file:
+when the code changes under a mutant the script stops before running anything and names
+it, so the list is kept honest as the code moves (``--check`` does only that).
+
+    python scripts/mutants.py                # every mutant, one worker
+    nice python scripts/mutants.py -j 2      # two workers (each a copy of the tree)
+    python scripts/mutants.py -k kernel.     # mutants whose name contains "kernel."
+    python scripts/mutants.py --check        # anchors only
+    python scripts/mutants.py --list
+
+General mutation tools (mutmut, cosmic-ray) exist; with a compiled kernel whose cache
+must be invalidated by hand and tests that simulate, a curated list is the practical way.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+# files whose compiled functions other compiled functions inline (the integrator inlines
+# the kernel): after mutating one of them no cached machine code may be reused
+COMPILED_SHARED = {"bearing_cli/kernel.py", "bearing_cli/layout.py", "bearing_cli/integrator.py"}
+TIMEOUT_S = 1200
+
+
+@dataclass(frozen=True)
+class Mutant:
+    name: str  # area.what
+    file: str
+    anchor: str
+    replacement: str
+    tests: tuple[str, ...]
+    count: int = 1  # how many times the anchor occurs (all are replaced)
+    equivalent: str = ""  # if it is known to behave the same: why
+
+
+K = "bearing_cli/kernel.py"
+INTEG = "bearing_cli/integrator.py"
+SIM = "bearing_cli/simulation.py"
+QS = "bearing_cli/quasistatic.py"
+FAULTS = "bearing_cli/faults.py"
+STORE = "bearing_cli/store.py"
+RUNNER = "bearing_cli/runner.py"
+SWEEP = "bearing_cli/sweep.py"
+FT = "tests/test_force_terms.py"
+SC = "tests/test_sensor_chain.py"
+CS = "tests/test_crash_safety.py"
+
+MUTANTS: tuple[Mutant, ...] = (
+    # --- kernel: every force term -----------------------------------------------------
+    Mutant(
+        "kernel.hertz_exponent_1",
+        K,
+        "return max(k_hertz * d * np.sqrt(d) * (1.0 + chi * delta_rate), 0.0)",
+        "return max(k_hertz * d * (1.0 + chi * delta_rate), 0.0)",
+        (f"{FT}::test_hertz_contact_force_and_reaction",),
+    ),
+    Mutant(
+        "kernel.hertz_outer_constant_5pc",
+        K,
+        "k_hertz = p.inner_hertz_n_m15 if inner else p.outer_hertz_n_m15",
+        "k_hertz = p.inner_hertz_n_m15 if inner else 1.05 * p.outer_hertz_n_m15",
+        (f"{FT}::test_hertz_contact_force_and_reaction",),
+    ),
+    Mutant(
+        "kernel.race_reaction_missing",
+        K,
+        "    acc[3] -= fx_outer\n",
+        "    acc[3] -= 0.0 * fx_outer\n",
+        (f"{FT}::test_hertz_contact_force_and_reaction",),
+    ),
+    Mutant(
+        "kernel.damping_sign",
+        K,
+        "return max(k_hertz * d * np.sqrt(d) * (1.0 + chi * delta_rate), 0.0)",
+        "return max(k_hertz * d * np.sqrt(d) * (1.0 - chi * delta_rate), 0.0)",
+        (f"{FT}::test_hunt_crossley_damping_factor", f"{FT}::test_restitution"),
+    ),
+    Mutant(
+        "kernel.race_damping_halved",
+        K,
+        "    chi = p.hunt_crossley_s_m\n    mu = p.traction_coefficient\n",
+        "    chi = 0.5 * p.hunt_crossley_s_m\n    mu = p.traction_coefficient\n",
+        (f"{FT}::test_restitution_of_a_ball_dropped_on_the_outer_race",),
+    ),
+    Mutant(
+        "kernel.traction_sign",
+        K,
+        "return -mu_max * normal * s / np.sqrt(s * s + s0 * s0), s",
+        "return mu_max * normal * s / np.sqrt(s * s + s0 * s0), s",
+        (f"{FT}::test_traction_law_value_and_direction",),
+    ),
+    Mutant(
+        "kernel.traction_slip_ratio_doubled",
+        K,
+        "return -mu_max * normal * s / np.sqrt(s * s + s0 * s0), s",
+        "return -mu_max * normal * s / np.sqrt(s * s + 4.0 * s0 * s0), s",
+        (f"{FT}::test_traction_law_value_and_direction",),
+    ),
+    Mutant(
+        "kernel.traction_entrainment_speed",
+        K,
+        "ue = max(0.5 * abs(u_sum), min_speed)",
+        "ue = max(abs(u_sum), min_speed)",
+        (f"{FT}::test_traction_law_value_and_direction",),
+    ),
+    Mutant(
+        "kernel.pocket_play_halved",
+        K,
+        "q = _hertz_hunt_crossley(k_hertz, e - clearance, delta_rate, chi)",
+        "q = _hertz_hunt_crossley(k_hertz, e - 0.5 * clearance, delta_rate, chi)",
+        (f"{FT}::test_pocket_contact_pushes_the_ball_back_to_its_pocket",),
+    ),
+    Mutant(
+        "kernel.pocket_torque_sign",
+        K,
+        "torque[j] = rm * (pc * q * ny - ps * q * nx)",
+        "torque[j] = -rm * (pc * q * ny - ps * q * nx)",
+        (f"{FT}::test_pocket_contact_pushes_the_ball_back_to_its_pocket",),
+    ),
+    Mutant(
+        "kernel.support_damping_sign",
+        K,
+        "acc[k] = -p.support_stiffness[k] * y[k] - p.support_damping[k] * y[nd + k]",
+        "acc[k] = -p.support_stiffness[k] * y[k] + p.support_damping[k] * y[nd + k]",
+        (f"{FT}::test_supports_are_kelvin_voigt_springs_to_ground",),
+    ),
+    Mutant(
+        "kernel.supports_of_the_inner_ring_only",
+        K,
+        "    for k in range(9):\n        acc[k] = -p.support_stiffness[k]",
+        "    for k in range(3):\n        acc[k] = -p.support_stiffness[k]",
+        (f"{FT}::test_supports_are_kelvin_voigt_springs_to_ground",),
+    ),
+    Mutant(
+        "kernel.gravity_off_in_the_kernel",
+        K,
+        "        acc[3 * b + 1] += p.mass[3 * b + 1] * p.gravity_y_m_s2\n",
+        "        acc[3 * b + 1] += 0.0 * p.mass[3 * b + 1] * p.gravity_y_m_s2\n",
+        (f"{FT}::test_gravity_accelerates_every_body_at_g",),
+    ),
+    Mutant(
+        "kernel.gravity_off_on_the_balls",
+        K,
+        "weight_y = p.mass[FIRST_BALL_DOF] * p.gravity_y_m_s2",
+        "weight_y = 0.0 * p.mass[FIRST_BALL_DOF] * p.gravity_y_m_s2",
+        (f"{FT}::test_gravity_accelerates_every_body_at_g",),
+    ),
+    Mutant(
+        "kernel.load_reversed",
+        K,
+        "    acc[1] += p.load_y_n\n",
+        "    acc[1] -= p.load_y_n\n",
+        (f"{FT}::test_load_and_unbalance_on_the_inner_ring",),
+    ),
+    Mutant(
+        "kernel.unbalance_backward_whirl",
+        K,
+        "acc[1] += p.unbalance_n * np.sin(un_angle)",
+        "acc[1] -= p.unbalance_n * np.sin(un_angle)",
+        (f"{FT}::test_load_and_unbalance_on_the_inner_ring",),
+    ),
+    Mutant(
+        "kernel.unbalance_phase_sign",
+        K,
+        "un_angle = y[2] + p.unbalance_phase_rad",
+        "un_angle = y[2] - p.unbalance_phase_rad",
+        (f"{FT}::test_load_and_unbalance_on_the_inner_ring",),
+    ),
+    Mutant(
+        "kernel.surface_deviation_sign",
+        K,
+        "delta = sign * (d - r_race) + rb + dev[j]",
+        "delta = sign * (d - r_race) + rb - dev[j]",
+        ("tests/test_faults.py::test_gap_floor_sits_at_the_configured_depth",),
+    ),
+    Mutant(
+        "kernel.ball_spin_torque_sign",
+        K,
+        "rb * (work[OUTER_ROWS + RACE_FT, j] - work[INNER_ROWS + RACE_FT, j])",
+        "rb * (work[OUTER_ROWS + RACE_FT, j] + work[INNER_ROWS + RACE_FT, j])",
+        ("tests/test_dynamics.py::test_cage_speed_comes_from_traction",),
+    ),
+    # --- centrifugal force and the orbit (inertial frame: they come from the start) -----
+    Mutant(
+        "start.centrifugal_force_left_out",
+        SIM,
+        "centrifugal_n=ball_m * r_orbit * cage_w**2,",
+        "centrifugal_n=0.0 * ball_m * r_orbit * cage_w**2,",
+        (f"{FT}::test_static_start_balances_the_kernel_forces",),
+    ),
+    Mutant(
+        "start.ball_orbit_reversed",
+        SIM,
+        "        y0[layout.vel(b, 0)] = -cage_w * y\n        y0[layout.vel(b, 1)] = cage_w * x\n",
+        "        y0[layout.vel(b, 0)] = cage_w * y\n        y0[layout.vel(b, 1)] = -cage_w * x\n",
+        ("tests/test_dynamics.py::test_unloaded_balls_carry_their_centrifugal_force",),
+    ),
+    # --- the static start ----------------------------------------------------------------
+    Mutant(
+        "start.unbalance_left_out",
+        SIM,
+        "inner_force_n=load + unbalance + mass[0] * gravity,",
+        "inner_force_n=load + mass[0] * gravity,",
+        (f"{FT}::test_static_start_balances_the_kernel_forces",),
+    ),
+    Mutant(
+        "start.ball_weight_left_out",
+        QS,
+        "    push = p.centrifugal_n + e @ p.ball_weight_n\n",
+        "    push = p.centrifugal_n + 0.0 * (e @ p.ball_weight_n)\n",
+        (f"{FT}::test_static_start_balances_the_kernel_forces",),
+    ),
+    Mutant(
+        "start.outer_ring_weight_left_out",
+        SIM,
+        "outer_force_n=mass[3] * gravity,",
+        "outer_force_n=0.0 * gravity,",
+        (f"{FT}::test_static_start_balances_the_kernel_forces",),
+    ),
+    # --- the integrator: step control and dense output -----------------------------------
+    Mutant(
+        "integrator.error_estimate_coefficient",
+        INTEG,
+        "E1, E3, E4, E5, E6, E7 = (-71 / 57600,",
+        "E1, E3, E4, E5, E6, E7 = (-71 / 5760,",
+        ("tests/test_integrator.py::test_agrees_with_solve_ivp",),
+    ),
+    Mutant(
+        "integrator.accepts_large_errors",
+        INTEG,
+        "        if en <= 1.0:\n",
+        "        if en <= 1e3:\n",
+        ("tests/test_integrator.py::test_agrees_with_solve_ivp",),
+    ),
+    Mutant(
+        "integrator.controller_exponent",
+        INTEG,
+        "fac11 = en ** (0.2 - 0.75 * BETA) if en > 0.0 else 0.0",
+        "fac11 = en ** (0.05 - 0.75 * BETA) if en > 0.0 else 0.0",
+        ("tests/test_integrator.py",),
+    ),
+    Mutant(
+        "integrator.dense_output_coefficient",
+        INTEG,
+        "[0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],",
+        "[0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380424],",
+        ("tests/test_integrator.py::test_agrees_with_solve_ivp",),
+    ),
+    Mutant(
+        "integrator.dense_output_time",
+        INTEG,
+        "theta = min(1.0, (t_rec - t) / h)",
+        "theta = min(1.0, (t_rec - t) / h + 0.05)",
+        ("tests/test_integrator.py::test_agrees_with_solve_ivp",),
+    ),
+    # --- fault geometry -------------------------------------------------------------------
+    Mutant(
+        "faults.width_halved",
+        FAULTS,
+        "                f.width_mm * 1e-3,\n                re,\n",
+        "                f.width_mm * 0.5e-3,\n                re,\n",
+        ("tests/test_faults.py::test_kernel_race_contact_vanishes_over_the_gap_window",),
+    ),
+    Mutant(
+        "faults.depth_halved",
+        FAULTS,
+        "depth = THROUGH_DEPTH_M if f.depth_um is None else f.depth_um * 1e-6",
+        "depth = THROUGH_DEPTH_M if f.depth_um is None else f.depth_um * 0.5e-6",
+        ("tests/test_faults.py::test_gap_floor_sits_at_the_configured_depth",),
+    ),
+    Mutant(
+        "faults.edge_radius_doubled",
+        FAULTS,
+        "            re = f.edge_radius_mm * 1e-3\n            centre",
+        "            re = f.edge_radius_mm * 2e-3\n            centre",
+        ("tests/test_faults.py::test_kernel_drop_converges_to_o9_as_edges_sharpen",),
+    ),
+    Mutant(
+        "faults.position_offset",
+        FAULTS,
+        "            centre = math.radians(f.position_deg)\n            elements",
+        "            centre = math.radians(f.position_deg + 1.0)\n            elements",
+        ("tests/test_faults.py::test_gap_and_edge_arrays",),
+    ),
+    Mutant(
+        "faults.ball_index_next_ball",
+        FAULTS,
+        "                surface = 2 + f.ball_index\n                body = 3 + f.ball_index\n",
+        "                surface = 2 + (f.ball_index + 1) % z\n"
+        "                body = 3 + (f.ball_index + 1) % z\n",
+        ("tests/test_faults.py::test_gap_and_edge_arrays",),
+    ),
+    # --- the sensor chain ----------------------------------------------------------------
+    Mutant(
+        "sensor.fir_cutoff_at_nyquist",
+        SIM,
+        "cutoff = 0.5 * (1.0 + PASSBAND) * nyq_out",
+        "cutoff = 0.99 * nyq_out",
+        (f"{SC}::test_tone_above_the_output_nyquist_comes_out_80_db_down",),
+    ),
+    Mutant(
+        "sensor.no_antialias_filter",
+        SIM,
+        "    y = signal.resample_poly(x, 1, q, window=antialias_filter(q))\n",
+        "    y = np.asarray(x)[::q]\n",
+        (f"{SC}::test_tone_above_the_output_nyquist_comes_out_80_db_down",),
+    ),
+    Mutant(
+        "sensor.record_shifted_one_sample",
+        SIM,
+        "    start = pad // q\n",
+        "    start = pad // q + 1\n",
+        (f"{SC}::test_in_band_tone_passes_within_0_1_db_and_on_time",),
+    ),
+    Mutant(
+        "sensor.noise_level_halved",
+        SIM,
+        "y += level * rng.standard_normal(n_out)",
+        "y += 0.5 * level * rng.standard_normal(n_out)",
+        (f"{SC}::test_sensor_noise_is_white_at_the_configured_rms",),
+    ),
+    Mutant(
+        "sensor.noise_held_between_samples",
+        SIM,
+        "y += level * rng.standard_normal(n_out)",
+        "y += level * np.repeat(rng.standard_normal(n_out // 2 + 1), 2)[:n_out]",
+        (f"{SC}::test_sensor_noise_is_white_at_the_configured_rms",),
+    ),
+    Mutant(
+        "sensor.cage_speed_in_rad_s",
+        "bearing_cli/channels.py",
+        "return STATE, layout.vel(CAGE, 2), 1.0 / (2 * math.pi)",
+        "return STATE, layout.vel(CAGE, 2), 1.0",
+        (f"{SC}::test_speed_channels_are_in_hertz",),
+    ),
+    Mutant(
+        "sensor.ball_spin_in_rad_s",
+        "bearing_cli/channels.py",
+        "return STATE, layout.vel(FIRST_BALL_BODY + j, 2), 1.0 / (2 * math.pi)",
+        "return STATE, layout.vel(FIRST_BALL_BODY + j, 2), 1.0",
+        (f"{SC}::test_speed_channels_are_in_hertz",),
+    ),
+    # --- features: each family -----------------------------------------------------------
+    Mutant(
+        "features.kurtosis_excess",
+        "bearing_cli/features/time_domain.py",
+        "return _ratio(float(np.mean(d2 * d2)), m2 * m2)",
+        "return _ratio(float(np.mean(d2 * d2)), m2 * m2) - 3.0",
+        ("tests/test_features_time.py",),
+    ),
+    Mutant(
+        "features.clearance_factor_power",
+        "bearing_cli/features/time_domain.py",
+        "return _ratio(peak(x), float(np.mean(np.sqrt(np.abs(x)))) ** 2)",
+        "return _ratio(peak(x), float(np.mean(np.sqrt(np.abs(x)))))",
+        ("tests/test_features_time.py",),
+    ),
+    Mutant(
+        "features.spectrum_scaling",
+        "bearing_cli/features/spectral.py",
+        "amp = np.abs(sp_fft.rfft(x * w)) * (2.0 / w.sum())",
+        "amp = np.abs(sp_fft.rfft(x * w)) * (2.0 / np.sqrt(w.size * (w * w).sum()))",
+        ("tests/test_features_spectral.py",),
+    ),
+    Mutant(
+        "features.envelope_scaling",
+        "bearing_cli/features/envelope.py",
+        "Z[: seg.shape[0]] = 2.0 * seg",
+        "Z[: seg.shape[0]] = seg",
+        ("tests/test_features_envelope.py",),
+    ),
+    Mutant(
+        "features.spectral_kurtosis_offset",
+        "bearing_cli/features/kurtogram.py",
+        "out[i] = (s4 / count) / (m2 * m2) - 2.0",
+        "out[i] = (s4 / count) / (m2 * m2) - 1.0",
+        ("tests/test_features_envelope.py",),
+    ),
+    Mutant(
+        "features.generalised_norm_root",
+        "bearing_cli/features/norms.py",
+        "return float(_mean_power(a, float(p)) ** (1.0 / p))",
+        "return float(_mean_power(a, float(p)) ** (1.0 / (p + 1.0)))",
+        ("tests/test_features_time.py",),
+    ),
+    Mutant(
+        "features.derivative_phase",
+        "bearing_cli/features/norms.py",
+        "gain = w**alpha * np.exp(0.5j * np.pi * alpha)",
+        "gain = w**alpha * np.exp(-0.5j * np.pi * alpha)",
+        ("tests/test_features_time.py",),
+    ),
+    # --- the dataset ------------------------------------------------------------------
+    Mutant(
+        "dataset.fsync_is_a_no_op",
+        STORE,
+        "        os.fsync(fd)\n",
+        "        pass\n",
+        (f"{CS}::test_every_part_the_dataset_and_their_directories_are_fsynced",),
+    ),
+    Mutant(
+        "dataset.fsync_after_the_rename",
+        STORE,
+        "    fsync_path(tmp)\n    os.replace(tmp, final)\n",
+        "    os.replace(tmp, final)\n    fsync_path(final)\n",
+        (f"{CS}::test_every_part_the_dataset_and_their_directories_are_fsynced",),
+    ),
+    Mutant(
+        "dataset.directory_not_fsynced",
+        STORE,
+        '    fsync_path(final.parent if str(final.parent) else Path("."))\n',
+        "    pass\n",
+        (f"{CS}::test_every_part_the_dataset_and_their_directories_are_fsynced",),
+    ),
+    Mutant(
+        "dataset.output_written_in_place",
+        STORE,
+        "    tmp = _tmp_name(output)\n",
+        "    tmp = output\n",
+        (f"{CS}::test_every_part_the_dataset_and_their_directories_are_fsynced",),
+    ),
+    Mutant(
+        "dataset.lock_not_taken",
+        STORE,
+        "            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)\n",
+        "            pass\n",
+        ("tests/test_store.py::test_lock_is_exclusive",),
+    ),
+    Mutant(
+        "dataset.parts_not_reused",
+        RUNNER,
+        "parts = {} if recompute else store.read_parts(output)",
+        "parts = {}",
+        (f"{CS}::test_resume_simulates_only_the_runs_without_a_part",),
+    ),
+    Mutant(
+        "dataset.parts_left_behind",
+        RUNNER,
+        "        store.remove_parts(output)\n",
+        "        pass\n",
+        (f"{CS}::test_resume_simulates_only_the_runs_without_a_part",),
+    ),
+    Mutant(
+        "dataset.ids_ignore_the_seed",
+        SWEEP,
+        "    return sha256_hex(resolved)[:16]\n",
+        '    return sha256_hex({k: v for k, v in resolved.items() if k != "seed"})[:16]\n',
+        ("tests/test_sweep.py",),
+    ),
+    Mutant(
+        "dataset.ids_from_python_hash",
+        SWEEP,
+        "    return sha256_hex(resolved)[:16]\n",
+        '    return format(hash(canonical_json(resolved)) & (2**64 - 1), "016x")\n',
+        ("tests/test_sweep.py::test_ids_are_stable_across_processes",),
+    ),
+    Mutant(
+        "dataset.seeds_ignore_the_repeat",
+        SWEEP,
+        '{"base_seed": resolved.get("seed", 0), "repeat": repeat, "scenario": scenario}',
+        '{"base_seed": resolved.get("seed", 0), "repeat": 0, "scenario": scenario}',
+        ("tests/test_sweep.py",),
+    ),
+)
+
+
+# --- running ------------------------------------------------------------------------------
+class AnchorError(RuntimeError):
+    pass
+
+
+def check_anchors(mutants, root: Path = ROOT) -> None:
+    """Every anchor occurs exactly ``count`` times in its file, and the named test files
+    exist; raises ``AnchorError`` naming every mutant that no longer fits the code."""
+    problems = []
+    for m in mutants:
+        path = root / m.file
+        if not path.is_file():
+            problems.append(f"{m.name}: {m.file} does not exist")
+            continue
+        n = path.read_text().count(m.anchor)
+        if n != m.count:
+            problems.append(f"{m.name}: anchor found {n} times in {m.file}, expected {m.count}")
+        for t in m.tests:
+            if not (root / t.split("::")[0]).is_file():
+                problems.append(f"{m.name}: test file {t.split('::')[0]} does not exist")
+    if problems:
+        raise AnchorError("mutants that no longer match the code:\n  " + "\n  ".join(problems))
+
+
+def _tracked_files(root: Path) -> list[str]:
+    out = subprocess.run(
+        ["git", "ls-files", "-co", "--exclude-standard"],
+        cwd=root,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    return [f for f in out.stdout.splitlines() if (root / f).is_file()]
+
+
+class Workspace:
+    """A copy of the working tree, its numba cache, and a warm copy of that cache."""
+
+    def __init__(self, root: Path, base: Path):
+        self.root = root
+        self.dir = Path(tempfile.mkdtemp(prefix="mutant-", dir=base))
+        for f in _tracked_files(root):
+            dst = self.dir / f
+            dst.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(root / f, dst)
+        self.cache = self.dir / ".numba-cache"
+        self.warm = base / (self.dir.name + "-warm-cache")  # outside the tree's globs
+
+    def env(self) -> dict[str, str]:
+        env = dict(os.environ)
+        env["PYTHONPATH"] = str(self.dir) + os.pathsep + env.get("PYTHONPATH", "")
+        env["NUMBA_CACHE_DIR"] = str(self.cache)
+        env["PYTHONDONTWRITEBYTECODE"] = "1"
+        env.pop("PYTEST_ADDOPTS", None)
+        return env
+
+    def _clear_cache(self) -> None:
+        shutil.rmtree(self.cache, ignore_errors=True)
+        for p in list(self.dir.rglob("*.nbi")) + list(self.dir.rglob("*.nbc")):
+            p.unlink()  # caches beside the sources (numba's default without the variable)
+
+    def check_import(self) -> None:
+        out = subprocess.run(
+            [sys.executable, "-c", "import bearing_cli; print(bearing_cli.__file__)"],
+            cwd=self.dir,
+            env=self.env(),
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        if not out.stdout.strip().startswith(str(self.dir)):
+            raise RuntimeError(
+                f"the copy imports bearing_cli from {out.stdout.strip()}, not from {self.dir}"
+            )
+
+    def pytest(self, tests, timeout=TIMEOUT_S):
+        cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *tests]
+        started = time.perf_counter()
+        try:
+            out = subprocess.run(
+                cmd, cwd=self.dir, env=self.env(), capture_output=True, text=True, timeout=timeout
+            )
+        except subprocess.TimeoutExpired:
+            return None, "", time.perf_counter() - started
+        return out.returncode, out.stdout + out.stderr, time.perf_counter() - started
+
+    def warm_up(self, tests) -> None:
+        """Run the union of the named tests unmutated: they must pass (or every mutant
+        would look killed), and numba's cache of the unmutated code is kept."""
+        self._clear_cache()
+        rc, output, _ = self.pytest(tests)
+        if rc != 0:
+            raise RuntimeError(f"the named tests fail without any mutant:\n{output[-3000:]}")
+        shutil.rmtree(self.warm, ignore_errors=True)
+        if self.cache.is_dir():
+            shutil.copytree(self.cache, self.warm)
+
+    def run(self, m: Mutant) -> dict:
+        path = self.dir / m.file
+        original = (self.root / m.file).read_text()
+        if original.count(m.anchor) != m.count:
+            raise AnchorError(f"{m.name}: anchor no longer matches {m.file}")
+        self._clear_cache()
+        if m.file not in COMPILED_SHARED and self.warm.is_dir():
+            shutil.copytree(self.warm, self.cache)
+        try:
+            path.write_text(original.replace(m.anchor, m.replacement))
+            rc, output, seconds = self.pytest(m.tests)
+        finally:
+            shutil.copy2(self.root / m.file, path)
+        if rc in (3, 4, 5):
+            raise RuntimeError(f"{m.name}: pytest could not run {m.tests} (exit {rc}):\n{output}")
+        failed = re.findall(r"^(?:FAILED|ERROR) (\S+)", output, flags=re.M)
+        if rc is None:
+            result, by = "killed", "timeout"
+        elif rc == 0:
+            result, by = "survived", ""
+        else:
+            result, by = "killed", (failed[0] if failed else f"pytest exit {rc}")
+        return {"mutant": m, "result": result, "by": by, "seconds": seconds}
+
+
+def _table(rows) -> str:
+    lines = [f"{'#':>3}  {'mutant':<42} {'result':<9} {'s':>6}  caught by"]
+    for i, r in enumerate(rows, 1):
+        m = r["mutant"]
+        note = r["by"] if r["result"] == "killed" else (m.equivalent or "-")
+        if r["result"] == "survived" and m.equivalent:
+            note = f"equivalent: {m.equivalent}"
+        lines.append(f"{i:>3}  {m.name:<42} {r['result']:<9} {r['seconds']:>6.0f}  {note}")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("-j", "--jobs", type=int, default=1, help="workers (copies of the tree)")
+    ap.add_argument("-k", "--select", default="", help="only mutants whose name contains this")
+    ap.add_argument("--check", action="store_true", help="check the anchors and stop")
+    ap.add_argument("--list", action="store_true", help="list the mutants and stop")
+    ap.add_argument("--keep", action="store_true", help="keep the temporary copies")
+    args = ap.parse_args(argv)
+    mutants = [m for m in MUTANTS if args.select in m.name]
+    if args.list:
+        for m in mutants:
+            print(f"{m.name:<42} {m.file:<36} {' '.join(m.tests)}")
+        return 0
+    try:
+        check_anchors(mutants)
+    except AnchorError as exc:
+        print(exc, file=sys.stderr)
+        return 2
+    print(f"{len(mutants)} mutants, anchors match the code")
+    if args.check or not mutants:
+        return 0
+    base = Path(tempfile.mkdtemp(prefix="bearing-mutants-"))
+    n_workers = max(1, min(args.jobs, len(mutants)))
+    tests = sorted({t for m in mutants for t in m.tests})
+    pool: list[Workspace] = []
+    free: list[Workspace] = []
+    lock = threading.Lock()
+    try:
+        for _ in range(n_workers):
+            ws = Workspace(ROOT, base)
+            ws.check_import()
+            pool.append(ws)
+        print(f"warming up {n_workers} copies (the named tests, unmutated)", flush=True)
+        with ThreadPoolExecutor(n_workers) as ex:
+            list(ex.map(lambda ws: ws.warm_up(tests), pool))
+        free.extend(pool)
+
+        def one(m):
+            with lock:
+                ws = free.pop()
+            try:
+                r = ws.run(m)
+            finally:
+                with lock:
+                    free.append(ws)
+            print(f"  {m.name:<42} {r['result']:<9} {r['seconds']:5.0f} s  {r['by']}", flush=True)
+            return r
+
+        with ThreadPoolExecutor(n_workers) as ex:
+            rows = list(ex.map(one, mutants))
+    finally:
+        if not args.keep:
+            shutil.rmtree(base, ignore_errors=True)
+    print()
+    print(_table(rows))
+    killed = sum(r["result"] == "killed" for r in rows)
+    print(f"RESULT killed={killed} of={len(rows)}")
+    return 0 if killed == len(rows) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
