@@ -95,7 +95,10 @@ MUTANTS: tuple[Mutant, ...] = (
         K,
         "return max(k_hertz * d * np.sqrt(d) * (1.0 + chi * delta_rate), 0.0)",
         "return max(k_hertz * d * np.sqrt(d) * (1.0 - chi * delta_rate), 0.0)",
-        (f"{FT}::test_hunt_crossley_damping_factor", f"{FT}::test_restitution"),
+        (
+            f"{FT}::test_hunt_crossley_damping_factor",
+            f"{FT}::test_restitution_of_a_ball_dropped_on_the_outer_race",
+        ),
     ),
     Mutant(
         "kernel.race_damping_halved",
