@@ -8,10 +8,8 @@ from typer.testing import CliRunner
 
 from bearing_cli import store
 from bearing_cli.cli import app
-from bearing_cli.features import FEATURE_SET_VERSION, FeatureConfig, channel_features
-from bearing_cli.features.extract import fault_frequencies_hz
+from bearing_cli.features import FEATURE_SET_VERSION, FeatureConfig
 from bearing_cli.features.table import extract_dataset, read_feature_group
-from bearing_cli.geometry import kinematic_frequencies, lookup_bearing
 from bearing_cli.runner import run_sweep
 from bearing_cli.sweep import load_plan
 
@@ -104,28 +102,45 @@ def test_features_end_to_end(dataset, tmp_path):
     assert "outer_ring.accel_x:norm_p0.5_a0" not in pd.read_parquet(out).columns
 
 
-def test_stored_features_match_the_signal_functions(dataset, tmp_path):
-    """Each stored value is channel_features of the stored samples, with the fault
-    frequencies of the run's bearing (6003) at the run's speed."""
+def test_stored_features_of_a_known_signal_are_its_closed_forms(dataset, tmp_path):
+    """The stored samples of one run replaced by ``A sin(2 pi f_s t)`` (A = 3 m/s^2 at the
+    run's shaft speed: 4 or 6 whole periods in 20 ms, on a bin): the stored features of that
+    channel are the sine's closed forms to 1e-9, one per family: RMS A / sqrt 2, peak A,
+    crest sqrt 2, kurtosis 1.5 (time); generalised norms M_2 of the 0th and 1st derivative,
+    A / sqrt 2 and A omega / sqrt 2 (Lahdelma & Juuso 2011); the 1x spectral line A and the
+    band energy A^2 / 2 in 0-1 kHz, all of it (spectral); in the same table row as the
+    other channel's untouched values."""
     data = fresh_copy(dataset, tmp_path)
-    result = extract_dataset(data, n_jobs=1)
-    stored = read_feature_group(data)
-    assert stored is not None and stored.version == FEATURE_SET_VERSION
     runs, signals = store.load(data)
     row = runs.iloc[1]
-    rid = row["recording_id"]
-    shaft = row["speed_rpm"] / 60
-    orders = kinematic_frequencies(lookup_bearing("6003"), 1.0).orders
-    expected = channel_features(
-        signals[rid, "outer_ring.accel_y"], row["fs"], shaft, fault_frequencies_hz(shaft, orders)
-    )
+    rid, shaft, fs = row["recording_id"], row["speed_rpm"] / 60, row["fs"]
+    n = signals[rid, "outer_ring.accel_y"].shape[0]
     signals.close()
+    a = 3.0
+    sine = a * np.sin(2 * np.pi * shaft * np.arange(n) / fs)
+    with h5py.File(data, "a") as f:
+        f[f"runs/{rid}/outer_ring.accel_y"][...] = sine
+    result = extract_dataset(data, n_jobs=1)
+    stored = read_feature_group(data)
     got = stored.values.loc[rid]
     table_row = result.table.set_index("recording_id").loc[rid]
+    w = 2 * np.pi * shaft
+    expected = {
+        "rms": a / np.sqrt(2),
+        "peak": a,
+        "crest_factor": np.sqrt(2),
+        "kurtosis": 1.5,
+        "norm_p2_a0": a / np.sqrt(2),
+        "norm_p2_a1": a * w / np.sqrt(2),
+        "spec_1x": a,
+        "band_0_1000": a * a / 2,
+        "band_rel_0_1000": 1.0,
+    }
     for key, value in expected.items():
         col = f"outer_ring.accel_y:{key}"
-        np.testing.assert_allclose(got[col], value, rtol=1e-12, err_msg=col)
-        np.testing.assert_allclose(table_row[col], value, rtol=1e-12, err_msg=col)
+        np.testing.assert_allclose(got[col], value, rtol=1e-9, err_msg=col)
+        np.testing.assert_allclose(table_row[col], value, rtol=1e-9, err_msg=col)
+    assert got["outer_ring.accel_x:rms"] != pytest.approx(a / np.sqrt(2), rel=0.1)
 
 
 def test_rank_on_dataset_and_injected_table(dataset, tmp_path):

@@ -556,10 +556,16 @@ def test_kernel_race_contact_vanishes_over_the_gap_window():
     )
 
 
-def test_handover_from_race_to_edge_is_continuous():
-    """At the window's edge the edge element's penetration equals the race's (the fillet is
-    tangent to the race there), so the normal force on a ball rolling in does not jump: just
-    inside, the element alone carries within 0.1 % of what the race carried just outside."""
+def test_handover_from_race_to_edge_keeps_the_penetration_and_scales_the_force():
+    """At the window's edge the fillet is tangent to the race, so a ball rolling in keeps
+    its penetration: just inside, the edge element alone carries the ball at the same
+    deflection the race had just outside, ``(Q_in / K_edge)^(2/3) = (Q_out / K_race)^(2/3)``
+    within 1e-3 (the 1e-9 rad step moves the contact by 1e-11 m, 1e-5 of the 1 um
+    deflection). The force itself is *not* continuous: Hertz's constant follows the
+    contact's curvature, and the 50 um fillet is far more curved along the race than the
+    race itself, so the force drops by ``K_edge / K_race`` = 0.62 (of the exact-Hertz
+    constants; README, Fault models). This test pins both the kinematic continuity and
+    that jump."""
     g = G
     model = _model("outer_race", 1.0, 0.05)
     half = model.params.gap_half_width_rad[0]
@@ -569,12 +575,13 @@ def test_handover_from_race_to_edge_is_continuous():
     f_in, c_in = _ball0_contacts(model, centre + half - 1e-9, rho)
     assert c_in[CONTACT_OUTER] == 0.0 and c_out[CONTACT_OUTER] > 0.0
     assert c_in[CONTACT_INNER] == 0.0
-    # the race force just outside, against the element's force just inside
-    race_only = c_out[CONTACT_OUTER]
-    assert abs(f_in) == pytest.approx(
-        race_only * (F.edge_hertz_constant(g, 5e-5, "outer_race") / model.params.outer_hertz_n_m15),
-        rel=1e-3,
-    )
+    k_race = model.params.outer_hertz_n_m15
+    k_edge = F.edge_hertz_constant(g, 5e-5, "outer_race")
+    depth_out = (c_out[CONTACT_OUTER] / k_race) ** (2 / 3)
+    depth_in = (abs(f_in) / k_edge) ** (2 / 3)
+    assert depth_out == pytest.approx(1e-6, rel=1e-3)
+    assert depth_in == pytest.approx(depth_out, rel=1e-3)
+    assert abs(f_in) / c_out[CONTACT_OUTER] == pytest.approx(0.62, abs=0.01)
 
 
 @pytest.mark.parametrize("surface, race", [("outer_race", "outer"), ("inner_race", "inner")])

@@ -1,12 +1,13 @@
-"""Fault models in time integration: envelope lines, waviness selection rules, impact
-scaling and the paper's two cases. Each run simulates 0.1 s or less of a 6003 at 530 Hz
-under a fixed 200 N radial load (no unbalance, gravity off, noise free) unless it says
-otherwise; the whole file takes about a minute on two cores.
+"""Fault models in time integration: envelope lines, impact scaling and the paper's two
+cases (the waviness selection rules are in ``test_waviness``). Each run simulates 0.1 s or
+less of a 6003 at 530 Hz under a fixed 200 N radial load (no unbalance, gravity off, noise
+free) unless it says otherwise.
 
-Frequencies are judged against the *simulated* cage speed ``fc`` (``diagnostics``), as
-ORACLES O2/O9 ask: Z fc for the outer race, Z (fs - fc) for the inner race. Ball spin
-relative to the cage is taken as ``fc ro / rb`` (rolling without slip on the outer race,
-which the traction law keeps to within its slip ratio of a few 1e-3 at these loads).
+Frequencies are judged against the *simulated* cage speed ``fc`` (``diagnostics``), as the
+kinematics ask (Randall & Antoni 2011, MSSP 25:485): Z fc for the outer race, Z (fs - fc)
+for the inner race. Ball spin relative to the cage is taken as ``fc ro / rb`` (rolling
+without slip on the outer race, which the traction law keeps to within its slip ratio of a
+few 1e-3 at these loads).
 """
 
 from __future__ import annotations
@@ -118,21 +119,31 @@ def _impact_level(x):
 
 
 def test_impacts_grow_with_width_and_depth():
-    """A wider gap lets the ball fall further (O9: drop ~ w^2) and hit the far edge harder;
-    a deeper (bottom-touching) gap likewise. Each step must raise the 4-20 kHz level by at
-    least 20 % (the steps double the drop or the depth). The depths stay small: at 530 Hz
-    the ball crosses a 1 mm gap in 44 us, too short to fall more than a few um under its
-    ~100 N of centrifugal force and load, so depth stops mattering long before O9's 45 um
-    static drop (measured: 1/2/4/12 um give 1.2/2.0/3.5/5.5 km/s^2)."""
+    """A wider gap lets the ball fall further and hit the far edge harder; a deeper
+    (bottom-touching) gap likewise. The 4-20 kHz level must grow at each step by the ratio
+    the model shows, within 10 %: over 5 perturbed starts (warm-ups 0.7 ms apart) the
+    ratios are 2.59 +- 0.01 (w 0.2 -> 0.5 mm), 1.95 +- 0.003 (0.5 -> 1 mm), 1.84 +- 0.002
+    (depth 1 -> 2 um) and 1.85 +- 0.002 (2 -> 4 um): these are converged statistics, and
+    10 % leaves room for the numerics while a change of the impact physics (a contact law
+    or a geometry term off by a power) moves them more. Each must also stay below what the
+    static geometry would give (O9: the drop grows as w^2, ratios 6.25 and 4; a depth ratio
+    of 2): at 530 Hz the ball crosses a 1 mm gap in 44 us, too short to fall the whole
+    drop, so the level grows less than the geometry."""
     widths = [_impact_level(_run([_defect("outer_race", w)], 0.05)[0]) for w in (0.2, 0.5, 1.0)]
-    assert widths[1] > 1.2 * widths[0] and widths[2] > 1.2 * widths[1]
     depths = [
         _impact_level(
             _run([_defect("outer_race", 1.0, depth_um=d, edge_radius_mm=0.0005)], 0.05)[0]
         )
         for d in (1, 2, 4)
     ]
-    assert depths[1] > 1.2 * depths[0] and depths[2] > 1.2 * depths[1]
+    ratios = [widths[1] / widths[0], widths[2] / widths[1], depths[1] / depths[0]]
+    ratios.append(depths[2] / depths[1])
+    print("level ratios", ", ".join(f"{r:.3f}" for r in ratios))
+    for ratio, measured, ceiling in zip(
+        ratios, (2.59, 1.95, 1.84, 1.85), (6.25, 4.0, 2.0, 2.0), strict=True
+    ):
+        assert ratio == pytest.approx(measured, rel=0.1)
+        assert ratio < ceiling
 
 
 def test_zero_size_defect_is_the_healthy_signal(healthy):
@@ -143,64 +154,6 @@ def test_zero_size_defect_is_the_healthy_signal(healthy):
     np.testing.assert_array_equal(x0, healthy[0])
     x1, _ = _run([_defect("inner_race", 1.0, depth_um=0.0)])
     np.testing.assert_array_equal(x1, healthy[0])
-
-
-# --- waviness selection rules (O6) ------------------------------------------------------
-def _new_lines(x, healthy_x, factor, floor=1.0, top_hz=0.8 * FS / 2):
-    """Spectral peaks (local maxima over +-2 bins) standing ``factor`` above the healthy
-    spectrum (its largest value within +-2 bins) and above ``floor`` (m/s^2), below
-    ``top_hz`` (default 40 kHz, the FIR's flat band): lines the fault adds."""
-    f, s = amplitude_spectrum(x, FS)
-    _, sh = amplitude_spectrum(healthy_x, FS)
-    out = []
-    top = int(np.searchsorted(f, top_hz))
-    for i in range(2, min(len(s) - 2, top)):
-        if s[i] == s[i - 2 : i + 3].max() and s[i] > factor * sh[i - 2 : i + 3].max():
-            if s[i] > floor:
-                out.append((f[i], s[i]))
-    return f, out
-
-
-def _off_lattice(lines, lattice, tol):
-    lattice = np.asarray(lattice)
-    return [(f, a) for f, a in lines if np.min(np.abs(lattice - f)) > tol]
-
-
-def test_outer_race_waviness_of_order_z_plus_1_raises_the_z_fc_line(healthy):
-    """O6: outer-race order k = Z + 1 = 11 gives radial vibration at Z fc. The line at Z x
-    simulated fc (within 1.5 bins) must stand 5x above the healthy one (measured: 20 against
-    1.3 m/s^2 at 2 um). The stricter "nothing else" does not hold for the outer race in
-    this model above 12 kHz (README, Fault models); the lattice test below covers the band
-    under it."""
-    x, fc = _run([{"kind": "waviness", "surface": "outer_race", "amplitude_um": 2.0, "order": 11}])
-    f, s = amplitude_spectrum(x, FS)
-    _, sh = amplitude_spectrum(healthy[0], FS)
-    i = int(np.argmin(np.abs(f - Z * fc)))
-    assert s[i - 1 : i + 2].max() > 5 * sh[i - 2 : i + 3].max()
-
-
-@pytest.mark.parametrize("order", [7, 11])
-def test_inner_race_waviness_only_at_k_fs_minus_q_z_fc(order, healthy):
-    """Rotating inner race of order k: lines only at |n k fs - q Z fc| (O6; n = 1 are the
-    rule lines, |n| <= 6 the harmonics the Hertz nonlinearity makes), within 1.5 bins, for
-    every line standing 10x (20 dB) over the healthy spectrum; the pockets' play (unequal
-    ball spacing, O6's caveat) may add cage-rate sidebands (+-m fc, |m| <= 3) of those
-    lines, at least 20 dB under the strongest. The O6 line (k = 11: k fs - Z fc = 3665 Hz;
-    k = 7: k fs + Z fc = 5875 Hz) is among them."""
-    x, fc = _run(
-        [{"kind": "waviness", "surface": "inner_race", "amplitude_um": 0.5, "order": order}]
-    )
-    f, lines = _new_lines(x, healthy[0], 10.0)
-    lattice = [abs(n * order * SHAFT - q * Z * fc) for n in range(-6, 7) for q in range(-30, 31)]
-    assert lines, "the waviness adds no line"
-    tol = 1.5 * f[1]
-    off = _off_lattice(lines, lattice, tol)
-    sidebands = [line + m * fc for line in lattice for m in (-3, -2, -1, 1, 2, 3)]
-    assert _off_lattice(off, sidebands, tol) == []
-    strongest = max(a for _, a in lines)
-    assert all(a < 0.1 * strongest for _, a in off), off
-    rule = order * SHAFT + (-1 if order == 11 else 1) * Z * fc  # 3665 / 5875 Hz (O6)
-    assert min(abs(fl - rule) for fl, _ in lines) < tol
 
 
 # --- the paper's two cases ------------------------------------------------------------
@@ -215,20 +168,25 @@ def _paper(name, duration):
 
 def test_paper_unbalance_roughness_case():
     """configs/paper_unbalance_roughness.yaml (50 ms): the 1x line at 530 Hz within one bin
-    (20 Hz), energy in 8-10 kHz (at least 10 % of the signal's power: the ring-on-support
-    resonance at 8.5 kHz rings), and peaks of the order of 1e3 m/s^2 (between 300 and
-    3e4: the paper's ~1500 m/s^2, within the factor of a few that its unknown support
-    damping allows)."""
+    (20 Hz) at 18 m/s^2 within 10 % (5 seeds of the roughness: 17.8-18.1; the linear 2-DOF
+    estimate of a 100 N unbalance on this support is 19.7 m/s^2, O8), energy in 8-10 kHz
+    (at least 10 % of the signal's power: the ring-on-support resonance at 8.5 kHz rings;
+    5 seeds: 15.5-21.9 %), and peaks between 3 and 20 km/s^2: half the smallest and twice
+    the largest of 5 seeds (6.0-10.1 km/s^2, the roughness realisation sets them). The
+    paper reports peaks of about 1500 m/s^2: this model's are 4-7 times higher (README,
+    Validation), a known difference this test pins rather than hides."""
     sc, r = _paper("paper_unbalance_roughness", 0.05)
     assert r.label["fault_type"] == "outer+unbalance"
     assert r.label["fault_detail"] == "roughness+unbalance"
     x = r.signals["outer_ring.accel_y"]
     f, s = amplitude_spectrum(x, FS)
     f1, a1 = peak_near(f, s, 530, 40)
+    print(f"1x {a1:.2f} m/s^2, peak {np.abs(x).max():.0f} m/s^2")
     assert abs(f1 - 530) < f[1]
+    assert a1 == pytest.approx(18.0, rel=0.1)
     band = (f > 8000) & (f < 10000)
     assert np.sum(s[band] ** 2) > 0.1 * np.sum(s**2)
-    assert 300 < np.abs(x).max() < 3e4
+    assert 3e3 < np.abs(x).max() < 2e4
 
 
 def test_paper_local_defect_case():
@@ -249,99 +207,3 @@ def test_paper_local_defect_case():
     period = int(round(FS / (Z * fc)))
     mins = [e[k : k + period].min() for k in range(0, e.size - period, period)]
     assert np.median(mins) > 0.1 * e.mean()
-
-
-@pytest.mark.parametrize("order, amplitude_um", [(9, 2.0), (11, 2.0), (19, 0.2)])
-def test_outer_race_waviness_lines_sit_on_the_cage_lattice(order, amplitude_um, healthy):
-    """O6's exact statement for the fixed outer race: under a fixed load any order gives
-    lines only at multiples of Z fc, and unequal ball spacing (the pockets' play) adds small
-    sidebands at multiples of fc. Below 12 kHz, under the inner ring's resonance on the
-    bearing (~13 kHz, O5) and the balls' radial modes (20-40 kHz), which every contact
-    disturbance rings chaotically, every line the waviness adds (10x the healthy spectrum
-    and > 1 m/s^2) must lie within 1.5 bins of a multiple of the simulated fc; the
-    strongest on a multiple of Z fc, and those off the Z fc lattice at least 20 dB below
-    it. (Orders away from qZ +- 1 at a large amplitude drive the ring resonances
-    nonlinearly: hence 0.2 um for k = 19.)"""
-    x, fc = _run(
-        [
-            {
-                "kind": "waviness",
-                "surface": "outer_race",
-                "amplitude_um": amplitude_um,
-                "order": order,
-            }
-        ]
-    )
-    f, lines = _new_lines(x, healthy[0], 10.0)
-    lines = [(fl, a) for fl, a in lines if fl < 12_000]
-    assert lines, "the waviness adds no line below 12 kHz"
-    tol = 1.5 * f[1]
-    cage_lattice = [m * fc for m in range(1, 80)]
-    ball_pass = [q * Z * fc for q in range(1, 8)]
-    assert _off_lattice(lines, cage_lattice, tol) == []
-    main_f, main_a = max(lines, key=lambda line: line[1])
-    assert min(abs(main_f - b) for b in ball_pass) <= tol
-    for fl, a in _off_lattice(lines, ball_pass, tol):
-        assert a < 0.1 * main_a, f"{fl:.0f} Hz at {a:.2f} against {main_a:.2f} m/s^2"
-
-
-def _run_with_spin(faults):
-    """Like ``_run``, also returning the simulated spin of ball 0 relative to the cage."""
-    sc = scenario_from_dict(
-        {
-            "bearing": "6003",
-            "operating": {
-                "shaft_speed_hz": SHAFT,
-                "radial_load_n": 200.0,
-                "gravity": {"enabled": False},
-            },
-            "faults": faults,
-            "sensor": {"sample_rate_hz": FS, "channels": ["outer_ring.accel_y", "ball0.spin_hz"]},
-            "simulation": {"duration_s": 0.1, "warmup_s": 0.02},
-        }
-    )
-    r = simulate(sc)
-    fc = r.diagnostics.mean_cage_speed_hz
-    # absolute spin runs against the orbit: relative to the cage it is |spin| + fc (O7)
-    return r.signals["outer_ring.accel_y"], fc, abs(r.signals["ball0.spin_hz"].mean()) + fc
-
-
-@pytest.mark.parametrize("order", [2, 4])
-def test_ball_waviness_even_order_lines_at_k_fb_with_cage_sidebands(order, healthy):
-    """O6, balls: an even order k on a ball changes its diameter k times per turn relative
-    to the line of centres, so it excites k f_b (f_b: the simulated spin relative to the
-    cage), with sidebands m f_c from its passage through the load zone once per cage turn
-    (O6 lists k = 2: 2579.9 and 3012.8 Hz, k = 4: 5376.3 and 5809.2 Hz, i.e. k f_b -+ f_c;
-    the exact statement is k f_b + m f_c for any m, as the load-zone passage is a sharp,
-    harmonic-rich modulation). One wavy ball (0.2 um): every line it adds below 12 kHz (10x
-    healthy, > 0.3 m/s^2) must lie within one bin of |n k f_b + m f_c| (n = 1, 2, |m| <=
-    30: the lattice covers a fifth of the band, so 10-20 lines landing on it by chance is
-    out of the question), and the strongest within one f_c of k f_b."""
-    x, fc, fb = _run_with_spin(
-        [
-            {
-                "kind": "waviness",
-                "surface": "ball",
-                "ball_index": 0,
-                "amplitude_um": 0.2,
-                "order": order,
-            }
-        ]
-    )
-    f, lines = _new_lines(x, healthy[0], 10.0, floor=0.3, top_hz=12_000)
-    assert lines, "the waviness adds no line"
-    lattice = [abs(n * order * fb + m * fc) for n in (1, 2) for m in range(-30, 31)]
-    assert _off_lattice(lines, lattice, f[1]) == []
-    main_f, _ = max(lines, key=lambda line: line[1])
-    assert abs(main_f - order * fb) <= fc + 1.5 * f[1]
-
-
-def test_ball_waviness_odd_order_adds_nothing(healthy):
-    """O6: odd ball orders leave the ball's diameter constant, so they give no radial
-    vibration. Order 3 at the amplitude that makes order 2 add a 1.7 m/s^2 line (0.2 um)
-    must add no line 10x over healthy above 0.3 m/s^2 below 12 kHz."""
-    x, _, _ = _run_with_spin(
-        [{"kind": "waviness", "surface": "ball", "ball_index": 0, "amplitude_um": 0.2, "order": 3}]
-    )
-    _, added = _new_lines(x, healthy[0], 10.0, floor=0.3, top_hz=12_000)
-    assert added == []

@@ -68,12 +68,32 @@ def test_impulsive_signal_kurtosis():
     assert time_domain.kurtosis(x) == pytest.approx(exact, rel=1e-12)
 
 
-def test_time_features_match_single_functions():
-    x = np.random.default_rng(1).standard_normal(5000) ** 3 + 0.2
+def test_time_features_of_a_pulse_train_in_closed_form():
+    """A pulse train (height A = 2 on a fraction d = 0.1 of the samples, 0 elsewhere) has
+    every time feature in closed form: RMS A sqrt(d), peak A, peak-to-peak A, crest 1/sqrt(d),
+    shape 1/sqrt(d), impulse 1/d, clearance 1/d^2 (mean sqrt|x| = sqrt(A) d), and the
+    Bernoulli moments: skewness (1 - 2d) / sqrt(d (1 - d)), kurtosis
+    (1 - 3d + 3d^2) / (d (1 - d)). ``time_features`` must give each, in its documented
+    order, to rounding."""
+    a, d, n = 2.0, 0.1, 10_000
+    x = np.zeros(n)
+    x[:: int(1 / d)] = a
+    expected = {
+        "rms": a * np.sqrt(d),
+        "peak": a,
+        "peak_to_peak": a,
+        "crest_factor": 1 / np.sqrt(d),
+        "kurtosis": (1 - 3 * d + 3 * d * d) / (d * (1 - d)),
+        "skewness": (1 - 2 * d) / np.sqrt(d * (1 - d)),
+        "shape_factor": 1 / np.sqrt(d),
+        "impulse_factor": 1 / d,
+        "clearance_factor": 1 / d**2,
+    }
     f = time_domain.time_features(x)
     assert list(f) == list(time_domain.TIME_FEATURES)
-    for key in time_domain.TIME_FEATURES:
-        assert f[key] == pytest.approx(getattr(time_domain, key)(x), rel=1e-12), key
+    assert set(f) == set(expected)
+    for key, value in expected.items():
+        assert f[key] == pytest.approx(value, rel=1e-12), key
 
 
 def test_bad_signals():

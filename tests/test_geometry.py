@@ -1,4 +1,5 @@
-"""Geometry, catalogue, masses and rolling kinematics (ORACLES.md O1, O2, O7)."""
+"""Geometry, catalogue, masses and rolling kinematics (ISO 15 boundary dimensions, ISO 76
+ratings; kinematic frequencies as in Harris & Kotzalas, *Rolling Bearing Analysis*, ch. 8)."""
 
 import math
 from dataclasses import replace
@@ -44,18 +45,49 @@ def test_cwru_multipliers_6205():
     assert lookup_bearing("6205") is lookup_bearing("6205-2RS")
 
 
-def test_masses_against_o1():
-    """Ball mass exact within 0.5 % (O1: 0.4440 g, J 1.007e-9); ring masses within 20 %
-    of O1's catalogue-scaled estimates (12.6 g, 20.0 g; themselves +-15 %)."""
-    m = bearing_masses(lookup_bearing("6003"))
-    assert m.ball.mass_kg == pytest.approx(0.4440e-3, rel=5e-3)
-    assert m.ball.inertia_kg_m2 == pytest.approx(1.007e-9, rel=5e-3)
-    assert m.inner_ring.mass_kg == pytest.approx(12.6e-3, rel=0.2)
-    assert m.outer_ring.mass_kg == pytest.approx(20.0e-3, rel=0.2)
-    m = bearing_masses(lookup_bearing("6205-2RS"))
-    assert m.ball.mass_kg == pytest.approx(2.058e-3, rel=5e-3)
-    assert m.inner_ring.mass_kg == pytest.approx(42.9e-3, rel=0.2)
-    assert m.outer_ring.mass_kg == pytest.approx(60.2e-3, rel=0.2)
+INCH = 25.4e-3
+
+
+@pytest.mark.parametrize(
+    "name, bore, outer, z, dw, dm, catalogue, ball_o1, rings_o1",
+    [
+        ("6003", 17e-3, 35e-3, 10, 3 / 16 * INCH, 26e-3, 0.039, 0.4440e-3, (12.6e-3, 20.0e-3)),
+        (
+            "6205-2RS",
+            0.9843 * INCH,
+            2.0472 * INCH,
+            9,
+            0.3126 * INCH,
+            1.537 * INCH,
+            0.128,
+            2.058e-3,
+            (42.9e-3, 60.2e-3),
+        ),
+    ],
+)
+def test_masses_against_o1(name, bore, outer, z, dw, dm, catalogue, ball_o1, rings_o1):
+    """Balls: ``rho pi Dw^3 / 6`` and ``J = 2/5 m r^2`` (steel, 7850 kg/m^3) to 1e-12, and
+    the published 0.4440 g / 2.058 g within 5e-4 (their last digit, 2.4e-4, and the 6205's
+    Dw = 0.3126 in quoted to 1e-4 in: 3 x 1.6e-4 in mass). Rings, balls and cage add
+    up to the catalogue mass (0.039 / 0.128 kg) to 1e-12, the cage is 5 % of it, and the
+    rings share the rest in the ratio of their annulus volumes (bore to dm/2 - Dw/4, and
+    dm/2 + Dw/4 to D) to 1e-4 (the pitch diameter is quoted to 0.1 %). Each ring is within
+    1.5 % of the catalogue-scaled estimate (12.6 / 20.0 g, 42.9 / 60.2 g), whose shoulders
+    sit 0.3 Dw from the pitch circle instead of 0.25 Dw: that convention alone moves 1.2 %
+    of the inner ring's mass to the outer ring."""
+    m = bearing_masses(lookup_bearing(name))
+    ball = 7850.0 * math.pi * dw**3 / 6
+    assert m.ball.mass_kg == pytest.approx(ball, rel=1e-12)
+    assert m.ball.mass_kg == pytest.approx(ball_o1, rel=5e-4)
+    assert m.ball.inertia_kg_m2 == pytest.approx(0.4 * m.ball.mass_kg * (dw / 2) ** 2, rel=1e-12)
+    total = m.inner_ring.mass_kg + m.outer_ring.mass_kg + m.cage.mass_kg + z * m.ball.mass_kg
+    assert total == pytest.approx(catalogue, rel=1e-12)
+    assert m.cage.mass_kg == pytest.approx(0.05 * catalogue, rel=1e-12)
+    v_inner = (dm / 2 - dw / 4) ** 2 - (bore / 2) ** 2
+    v_outer = (outer / 2) ** 2 - (dm / 2 + dw / 4) ** 2
+    assert m.inner_ring.mass_kg / m.outer_ring.mass_kg == pytest.approx(v_inner / v_outer, rel=1e-3)
+    assert m.inner_ring.mass_kg == pytest.approx(rings_o1[0], rel=0.015)
+    assert m.outer_ring.mass_kg == pytest.approx(rings_o1[1], rel=0.015)
 
 
 def test_centrifugal_force_o7():

@@ -1,4 +1,5 @@
-"""Hertz point-contact constants against ORACLES.md O3 (independent exact solution)."""
+"""Hertz point-contact constants against the exact elliptic solution (Harris & Kotzalas,
+*Rolling Bearing Analysis* 5th ed., ch. 6) and Brewe & Hamrock (1977)."""
 
 import pytest
 

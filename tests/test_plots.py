@@ -81,3 +81,36 @@ def test_resolve_run():
         resolve_run(ids, "bbbb")
     with pytest.raises(FeatureError, match="no run"):
         resolve_run(ids, "aa")  # prefixes need 4 characters
+
+
+def test_panels_show_the_signal_and_its_fault_lines(signal):
+    """What the panels plot, not only their labels, for 0.2 s of 87 Hz impulses ringing a
+    9 kHz resonance: the time panel's line is the signal against time in ms over the
+    whole record; the spectrum's highest point lies on the resonance (8-10 kHz); the
+    envelope spectrum's highest point is a harmonic of the impulse rate (87 Hz) within one
+    bin (5 Hz), its first three harmonics stand 10x over the envelope's median, and every
+    fault marker sits at exactly h x its fault frequency; the kurtogram picks a band
+    holding 9 kHz."""
+    fig = plot_signal(signal, FS, 25.0, FAULTS, unit="m/s^2")
+    time_ax, _, spec_ax, env_ax, kg_ax = [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]
+    line = time_ax.lines[0]
+    np.testing.assert_allclose(line.get_xdata(), np.arange(signal.size) / FS * 1e3)
+    np.testing.assert_array_equal(line.get_ydata(), signal)
+    assert time_ax.get_xlim() == pytest.approx((0.0, (signal.size - 1) / FS * 1e3))
+    f_khz, amp = spec_ax.lines[0].get_xdata(), spec_ax.lines[0].get_ydata()
+    assert 8.0 < f_khz[np.argmax(amp)] < 10.0
+    assert spec_ax.get_xlim() == pytest.approx((0.0, FS / 2e3))
+    env_f, env_a = env_ax.lines[0].get_xdata(), env_ax.lines[0].get_ydata()
+    above_dc = env_f > 20.0
+    top = env_f[above_dc][np.argmax(env_a[above_dc])]
+    assert abs(top - 87.0 * round(top / 87.0)) <= 1 / 0.2  # a harmonic of the impulse rate
+    for h in (1, 2, 3):
+        near = np.abs(env_f - h * 87.0) <= 1 / 0.2
+        assert env_a[near].max() > 10 * np.median(env_a[above_dc])
+    markers = sorted(float(ln.get_xdata()[0]) for ln in env_ax.lines[1:])
+    expected = sorted(h * f for f in FAULTS.values() for h in (1, 2, 3))
+    np.testing.assert_allclose(markers, expected, rtol=1e-12)
+    kg = [t for t in kg_ax.get_title().split() if t.replace(".", "", 1).isdigit()]
+    centre_khz = float(kg[1])
+    bandwidth_khz = float(kg[2])
+    assert abs(centre_khz - 9.0) <= bandwidth_khz / 2 + 1e-9

@@ -1,4 +1,5 @@
-"""Static radial load distribution (ORACLES.md O4) and centrifugal loading (O7)."""
+"""Static radial load distribution (Harris & Kotzalas ch. 7; Stribeck) and centrifugal
+loading."""
 
 from dataclasses import replace
 

@@ -133,13 +133,29 @@ def test_lazy_accessor(dataset):
     signals.close()
 
 
-def test_signals_match_a_direct_simulation(dataset):
+def test_stored_samples_are_the_simulated_ones_with_their_units(dataset):
+    """A storage round trip, not a physics check: the runner stores, bit for bit, the
+    samples ``simulate`` returns for the same resolved scenario (its derived seed
+    included), 200 samples each (10 ms at 20 kHz), with each channel's quantity, unit and
+    sample rate beside it; the physics of the samples is tested in test_dynamics,
+    test_force_terms and test_sensor_chain."""
     plan, out = dataset
     run = plan.runs[3]
     direct = simulate(run.scenario())
     _, signals = store.load(out)
     for name, samples in direct.signals.items():
+        assert samples.shape == (200,)
         assert np.array_equal(signals[run.run_id, name], samples)
+    signals.close()
+    with h5py.File(out, "r") as f:
+        group = f[f"runs/{run.run_id}"]
+        assert dict(group["outer_ring.accel_x"].attrs) == {
+            "quantity": "acceleration",
+            "unit": "m/s^2",
+            "axis": "x",
+            "fs": 20000.0,
+        }
+        assert group["inner_ring.disp_y"].attrs["unit"] == "m"
 
 
 def test_write_simulation_is_the_same_layout(tmp_path):

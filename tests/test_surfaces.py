@@ -1,4 +1,5 @@
-"""Surface profiles (paper eqs. 2-6) and the sharp-edged defect closed forms (ORACLES O9)."""
+"""Surface profiles (paper eqs. 2-6) and the sharp-edged defect closed forms (ball-centre
+drop into a gap and passage time, from the planar geometry)."""
 
 from __future__ import annotations
 

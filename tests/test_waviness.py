@@ -1,0 +1,254 @@
+"""Waviness selection rules (which orders give which radial lines), judged on statistics
+that converge.
+
+The rules: with Z balls equally spaced, the sum over the balls keeps only the angular
+harmonics that are multiples of Z (Wardle 1988, Proc IMechE C 202:305; Yhland 1992, ASME
+J Tribol 114:348; Akturk 1999, J Tribol 121:667; Harsha et al. 2004, JSV 272:557):
+
+* fixed outer race, order k: lines only at multiples of Z f_c; k = qZ +- 1 gives q Z f_c;
+* rotating inner race, order k: lines only at |k f_s - q Z f_c|;
+* ball, order k: only even k give radial lines, at k f_b +- m f_c.
+
+The model is chaotic (cage-pocket impacts): one realisation's broadband level is not a
+reproducible number, and a threshold set against it flips when the last bit of the
+numerics changes. So every spectrum here is the **mean amplitude spectrum over
+``STARTS`` perturbed starts** (the same scenario with warm-ups 0.7 ms apart, i.e. a
+different point of the chaotic attractor at the start of the record), for the faulty and
+for the healthy bearing alike; frequencies come from the mean simulated cage speed (O2).
+Each check returns *margins* (how far inside its threshold the statistic sits; > 1
+passes). ``scripts/waviness_margins.py`` runs every check over 5 disjoint sets of starts;
+the smallest margins it printed (on this 2-core VM, shared) are quoted in each docstring.
+6003 at 530 Hz, 200 N fixed radial load, 0.1 s records (10 Hz bins), noise free.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+import pytest
+
+from bearing_cli.geometry import lookup_bearing
+from bearing_cli.scenario import scenario_from_dict
+from bearing_cli.simulation import simulate
+from bearing_cli.surfaces import amplitude_spectrum
+
+G = lookup_bearing("6003")
+FS = 100_000.0
+SHAFT = 530.0
+Z = G.n_balls
+STARTS = 3  # perturbed starts averaged per spectrum
+WARMUP_S = 0.02
+WARMUP_STEP_S = 0.0007  # between starts: not a multiple of any period of the model
+CHANNEL = "outer_ring.accel_y"
+
+
+@lru_cache(maxsize=64)
+def _mean_spectrum(faults_key: tuple, start_set: int):
+    """Mean amplitude spectrum of ``CHANNEL`` over the starts of ``start_set``, the mean
+    cage speed and the mean ball-0 spin relative to the cage (O7: |spin| + f_c)."""
+    faults = [dict(f) for f in faults_key]
+    spectra, cage, spin = [], [], []
+    for r in range(STARTS):
+        warmup = WARMUP_S + (start_set * STARTS + r) * WARMUP_STEP_S
+        sc = scenario_from_dict(
+            {
+                "bearing": "6003",
+                "operating": {
+                    "shaft_speed_hz": SHAFT,
+                    "radial_load_n": 200.0,
+                    "gravity": {"enabled": False},
+                },
+                "faults": faults,
+                "sensor": {"sample_rate_hz": FS, "channels": [CHANNEL, "ball0.spin_hz"]},
+                "simulation": {"duration_s": 0.1, "warmup_s": warmup},
+            }
+        )
+        res = simulate(sc)
+        f, s = amplitude_spectrum(res.signals[CHANNEL], FS)
+        spectra.append(s)
+        fc = res.diagnostics.mean_cage_speed_hz
+        cage.append(fc)
+        spin.append(abs(res.signals["ball0.spin_hz"].mean()) + fc)
+    return f, np.mean(spectra, axis=0), float(np.mean(cage)), float(np.mean(spin))
+
+
+def _key(faults):
+    return tuple(tuple(sorted(f.items())) for f in faults)
+
+
+def _peaks(f, s, healthy, factor, floor, top_hz):
+    """Local maxima (over +-2 bins) below ``top_hz`` with their *score*
+    ``min(s / (factor x healthy max within +-2 bins), s / floor)``: a peak with a score
+    above 1 is a line the fault adds."""
+    top = int(np.searchsorted(f, top_hz))
+    out = []
+    for i in range(2, min(len(s) - 2, top)):
+        if s[i] == s[i - 2 : i + 3].max():
+            score = min(s[i] / (factor * healthy[i - 2 : i + 3].max()), s[i] / floor)
+            out.append((f[i], s[i], score))
+    return out
+
+
+def _near(freq, lattice, tol):
+    return np.min(np.abs(np.asarray(lattice) - freq)) <= tol
+
+
+def _spectra(faults, start_set):
+    f, s, fc, fb = _mean_spectrum(_key(faults), start_set)
+    _, healthy, _, _ = _mean_spectrum((), start_set)
+    return f, s, healthy, fc, fb
+
+
+# --- the checks (margins > 1 pass) ------------------------------------------------------
+def outer_z_plus_1_margins(start_set=0):
+    """Outer race k = Z + 1 = 11 at 2 um: the line at Z f_c (within 1.5 bins) over 5 x
+    the healthy spectrum's largest value within +-2 bins."""
+    faults = [{"kind": "waviness", "surface": "outer_race", "amplitude_um": 2.0, "order": 11}]
+    f, s, healthy, fc, _ = _spectra(faults, start_set)
+    i = int(np.argmin(np.abs(f - Z * fc)))
+    return {"line over 5x healthy": s[i - 1 : i + 2].max() / (5 * healthy[i - 2 : i + 3].max())}
+
+
+def inner_margins(order, start_set=0):
+    """Inner race, order k at 0.5 um: every added line (10 x healthy, > 1 m/s^2, below
+    40 kHz) lies within 1.5 bins of |n k f_s - q Z f_c| (|n| <= 6: the harmonics the Hertz
+    nonlinearity makes) or of a cage-rate sideband (+-m f_c, |m| <= 3) of one; sidebands
+    stay 20 dB under the strongest line; O6's rule line (k = 11: k f_s - Z f_c = 3665 Hz,
+    k = 7: k f_s + Z f_c = 5875 Hz) is among the added lines."""
+    faults = [{"kind": "waviness", "surface": "inner_race", "amplitude_um": 0.5, "order": order}]
+    f, s, healthy, fc, _ = _spectra(faults, start_set)
+    tol = 1.5 * f[1]
+    peaks = _peaks(f, s, healthy, 10.0, 1.0, 0.8 * FS / 2)
+    lattice = [abs(n * order * SHAFT - q * Z * fc) for n in range(-6, 7) for q in range(-30, 31)]
+    sidebands = [line + m * fc for line in lattice for m in (-3, -2, -1, 1, 2, 3)]
+    lines = [p for p in peaks if p[2] > 1]
+    strongest = max((a for _, a, _ in lines), default=0.0)
+    forbidden = [sc for fr, _, sc in peaks if not _near(fr, lattice + sidebands, tol)]
+    side = [a for fr, a, sc in lines if not _near(fr, lattice, tol)]
+    sideband_margin = 0.1 * strongest / max(side) if side else np.inf
+    rule = order * SHAFT + (-1 if order == 11 else 1) * Z * fc
+    return {
+        "off-lattice peaks under threshold": 1 / max(forbidden, default=1e-300),
+        "sidebands 20 dB under": sideband_margin,
+        "rule line over threshold": max(
+            (sc for fr, _, sc in peaks if abs(fr - rule) <= tol), default=0.0
+        ),
+    }
+
+
+def outer_lattice_margins(order, amplitude_um, start_set=0):
+    """Fixed outer race, any order: below 12 kHz (under the inner ring's resonance on the
+    bearing, ~13 kHz, and the balls' radial modes, which every contact disturbance rings)
+    every added line (10 x healthy, > 1 m/s^2) lies on a multiple of f_c (1.5 bins); the
+    strongest on a multiple of Z f_c; those off the Z f_c lattice 20 dB under it."""
+    faults = [
+        {"kind": "waviness", "surface": "outer_race", "amplitude_um": amplitude_um, "order": order}
+    ]
+    f, s, healthy, fc, _ = _spectra(faults, start_set)
+    tol = 1.5 * f[1]
+    peaks = _peaks(f, s, healthy, 10.0, 1.0, 12_000.0)
+    cage = [m * fc for m in range(1, 80)]
+    ball_pass = [q * Z * fc for q in range(1, 8)]
+    lines = [p for p in peaks if p[2] > 1]
+    on_bp = max((a for fr, a, _ in lines if _near(fr, ball_pass, tol)), default=0.0)
+    off_bp = max((a for fr, a, _ in lines if not _near(fr, ball_pass, tol)), default=0.0)
+    return {
+        "off-cage-lattice peaks under threshold": 1
+        / max((sc for fr, _, sc in peaks if not _near(fr, cage, tol)), default=1e-300),
+        "strongest on Z f_c, others 20 dB under": 0.1 * on_bp / off_bp if off_bp else np.inf,
+    }
+
+
+def ball_even_margins(order, start_set=0):
+    """Ball 0, even order k at 0.2 um: every added line below 12 kHz (10 x healthy,
+    > 0.3 m/s^2) lies within one bin of |n k f_b + m f_c| (n = 1, 2, |m| <= 30), and the
+    strongest on k f_b or k f_b +- f_c (1.5 bins; O6 lists k f_b -+ f_c for k = 2 and 4;
+    f_b: simulated spin relative to the cage)."""
+    faults = [
+        {
+            "kind": "waviness",
+            "surface": "ball",
+            "ball_index": 0,
+            "amplitude_um": 0.2,
+            "order": order,
+        }
+    ]
+    f, s, healthy, fc, fb = _spectra(faults, start_set)
+    peaks = _peaks(f, s, healthy, 10.0, 0.3, 12_000.0)
+    lattice = [abs(n * order * fb + m * fc) for n in (1, 2) for m in range(-30, 31)]
+    lines = [p for p in peaks if p[2] > 1]
+    main_f = max(lines, key=lambda p: p[1])[0] if lines else np.inf
+    return {
+        "off-lattice peaks under threshold": 1
+        / max((sc for fr, _, sc in peaks if not _near(fr, lattice, f[1])), default=1e-300),
+        "strongest on k f_b (+- f_c)": 1.5
+        * f[1]
+        / max(min(abs(main_f - order * fb - m * fc) for m in (-1, 0, 1)), 1e-9),
+    }
+
+
+def ball_odd_margins(start_set=0):
+    """Ball 0, order 3 at 0.2 um (odd: the diameter stays constant): no added line below
+    12 kHz (10 x healthy, > 0.3 m/s^2)."""
+    faults = [
+        {"kind": "waviness", "surface": "ball", "ball_index": 0, "amplitude_um": 0.2, "order": 3}
+    ]
+    f, s, healthy, _, _ = _spectra(faults, start_set)
+    peaks = _peaks(f, s, healthy, 10.0, 0.3, 12_000.0)
+    return {"every peak under threshold": 1 / max((sc for _, _, sc in peaks), default=1e-300)}
+
+
+CHECKS = {
+    "outer k=11 raises Z f_c": lambda s: outer_z_plus_1_margins(s),
+    "inner k=7 lattice": lambda s: inner_margins(7, s),
+    "inner k=11 lattice": lambda s: inner_margins(11, s),
+    "outer k=9 lattice": lambda s: outer_lattice_margins(9, 2.0, s),
+    "outer k=11 lattice": lambda s: outer_lattice_margins(11, 2.0, s),
+    "outer k=19 lattice": lambda s: outer_lattice_margins(19, 0.2, s),
+    "ball k=2": lambda s: ball_even_margins(2, s),
+    "ball k=4": lambda s: ball_even_margins(4, s),
+    "ball k=3 adds nothing": lambda s: ball_odd_margins(s),
+}
+
+
+def _assert_margins(margins):
+    print(", ".join(f"{k} {v:.3g}" for k, v in margins.items()))
+    bad = {k: v for k, v in margins.items() if not v > 1}
+    assert not bad, bad
+
+
+# Smallest margins over start sets 0-4 (scripts/waviness_margins.py, this 2-core VM):
+# a margin of 1.3 means the statistic sits 30 % inside its threshold in the worst set.
+def test_outer_race_waviness_of_order_z_plus_1_raises_the_z_fc_line():
+    """``outer_z_plus_1_margins``. Margin over 5 start sets: 3.01 (3.01-3.07)."""
+    _assert_margins(outer_z_plus_1_margins())
+
+
+@pytest.mark.parametrize("order", [7, 11])
+def test_inner_race_waviness_only_at_k_fs_minus_q_z_fc(order):
+    """``inner_margins``. Smallest margins over 5 start sets: k = 7: off-lattice 2.67,
+    no sidebands, rule line 1.28; k = 11: off-lattice 1.73, sidebands 2.98, rule line 17."""
+    _assert_margins(inner_margins(order))
+
+
+@pytest.mark.parametrize("order, amplitude_um", [(9, 2.0), (11, 2.0), (19, 0.2)])
+def test_outer_race_waviness_lines_sit_on_the_cage_lattice(order, amplitude_um):
+    """``outer_lattice_margins`` (orders away from qZ +- 1 at a large amplitude drive the
+    ring resonances nonlinearly: hence 0.2 um for k = 19). Smallest margins over 5 start
+    sets, off the cage lattice: 1.41 (k = 9), 1.37 (k = 11), 1.50 (k = 19); no added line
+    off the Z f_c lattice in any set."""
+    _assert_margins(outer_lattice_margins(order, amplitude_um))
+
+
+@pytest.mark.parametrize("order", [2, 4])
+def test_ball_waviness_even_order_lines_at_k_fb_with_cage_sidebands(order):
+    """``ball_even_margins``. Smallest margins over 5 start sets: off-lattice 1.37 (k = 2),
+    1.75 (k = 4); the strongest line within 1/19 (k = 2), 1/4.75 (k = 4) of the 1.5-bin
+    tolerance from k f_b +- f_c."""
+    _assert_margins(ball_even_margins(order))
+
+
+def test_ball_waviness_odd_order_adds_nothing():
+    """``ball_odd_margins``. Margin over 5 start sets: 3.21."""
+    _assert_margins(ball_odd_margins())
