@@ -238,8 +238,8 @@ MUTANTS: tuple[Mutant, ...] = (
     Mutant(
         "start.outer_ring_weight_left_out",
         SIM,
-        "outer_force_n=mass[3] * gravity,",
-        "outer_force_n=0.0 * gravity,",
+        "outer_force_n=mass[3] * gravity + outer_support.extra_force_n,",
+        "outer_force_n=0.0 * gravity + outer_support.extra_force_n,",
         (f"{FT}::test_static_start_balances_the_kernel_forces",),
     ),
     # --- the integrator: step control and dense output -----------------------------------
@@ -446,10 +446,10 @@ MUTANTS: tuple[Mutant, ...] = (
     ),
     Mutant(
         "dataset.lock_not_taken",
-        STORE,
+        "bearing_cli/lock.py",
         "            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)\n",
         "            pass\n",
-        ("tests/test_store.py::test_lock_is_exclusive",),
+        ("tests/test_store.py::test_lock_is_exclusive", "tests/test_locks.py"),
     ),
     Mutant(
         "dataset.parts_not_reused",
