@@ -587,8 +587,11 @@ class Workspace:
             shutil.copytree(self.cache, self.warm)
 
     def run(self, m: Mutant) -> dict:
+        """Apply ``m`` to this copy, run its tests, restore the file (from the copy itself:
+        the working tree may move on while the mutants run)."""
         path = self.dir / m.file
-        original = (self.root / m.file).read_text()
+        original = path.read_text()
+        stamp = path.stat()
         if original.count(m.anchor) != m.count:
             raise AnchorError(f"{m.name}: anchor no longer matches {m.file}")
         self._clear_cache()
@@ -598,7 +601,9 @@ class Workspace:
             path.write_text(original.replace(m.anchor, m.replacement))
             rc, output, seconds = self.pytest(m.tests)
         finally:
-            shutil.copy2(self.root / m.file, path)
+            path.write_text(original)
+            # the original timestamp: numba's warm cache keys on it
+            os.utime(path, ns=(stamp.st_atime_ns, stamp.st_mtime_ns))
         if rc in (3, 4, 5):
             raise RuntimeError(f"{m.name}: pytest could not run {m.tests} (exit {rc}):\n{output}")
         failed = re.findall(r"^(?:FAILED|ERROR) (\S+)", output, flags=re.M)
@@ -606,6 +611,8 @@ class Workspace:
             result, by = "killed", "timeout"
         elif rc == 0:
             result, by = "survived", ""
+        elif "ERROR collecting" in output or rc == 2:
+            result, by = "killed", "the tests do not even import (" + (failed[:1] or ["?"])[0] + ")"
         else:
             result, by = "killed", (failed[0] if failed else f"pytest exit {rc}")
         return {"mutant": m, "result": result, "by": by, "seconds": seconds}
