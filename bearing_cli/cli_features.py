@@ -103,7 +103,9 @@ def features(
         TABLE_SUFFIXES,
         FeatureError,
         check_output,
+        check_rank_options,
         extract_dataset,
+        open_checked,
         rank_features,
         read_table,
         tune_malloc,
@@ -112,6 +114,7 @@ def features(
     from .store import LockedError
 
     tune_malloc()  # this process is ours: keep its temporaries in the heap
+    damaged: dict[str, str] = {}
 
     if jobs == 0:
         _fail("-j/--jobs must be a positive number of workers or -1 (all cores)")
@@ -143,6 +146,11 @@ def features(
             if output is None:
                 output = data.with_name(data.stem + ".features.parquet")
             check_output(output)
+            if rank:  # before anything is computed or written
+                dataset = open_checked(data)
+                dataset.close()
+                done = dataset.runs[dataset.runs["status"] == "done"]
+                check_rank_options(done, label, by)
             result = extract_dataset(
                 data,
                 config,
@@ -162,6 +170,7 @@ def features(
                 f" computed, {result.n_reused} current{stored} ({result.wall_time_s:.1f} s)"
             )
             source = f"{output}"
+            damaged = result.damaged
         if rank:
             ranked = rank_features(table, label=label, by=by)
             shown = ranked if top <= 0 else ranked.head(top)
@@ -170,6 +179,22 @@ def features(
             typer.echo(shown.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
     except (FeatureError, LockedError) as exc:
         _fail(str(exc))
+    if damaged:
+        _report_damaged(data, damaged)
+
+
+def _report_damaged(data: Path, damaged: dict[str, str]) -> None:
+    """One line on stderr naming the damaged runs (their features are NaN and are not
+    stored), then exit 1: bad runs inside a good file."""
+    first = "; ".join(f"run {rid}: {problem}" for rid, problem in list(damaged.items())[:3])
+    more = f" (and {len(damaged) - 3} more)" if len(damaged) > 3 else ""
+    from .cli import EXIT_FAILED_RUNS, fail
+
+    fail(
+        f"{data}: {len(damaged)} run(s) with damaged samples, their features are NaN and"
+        f" not stored: {first}{more}",
+        EXIT_FAILED_RUNS,
+    )
 
 
 def plot(
@@ -189,7 +214,8 @@ def plot(
     revolutions: float = typer.Option(3.0, "--revolutions", help="length of the zoom"),
 ):
     """Figure of one run: signal, zoom, spectrum, envelope spectrum, kurtogram."""
-    from .features.table import FeatureError
+    from .cli import EXIT_FAILED_RUNS
+    from .features.table import DamagedRunError, FeatureError
     from .plots import plot_run
 
     band_hz = _band(band, "--band") if band is not None else None
@@ -206,6 +232,10 @@ def plot(
             nlevel=nlevel,
             revolutions=revolutions,
         )
+    except DamagedRunError as exc:  # a bad run inside a good file
+        from .cli import fail
+
+        fail(str(exc), EXIT_FAILED_RUNS)
     except FeatureError as exc:
         _fail(str(exc))
     except ValueError as exc:  # e.g. a demodulation band above Nyquist

@@ -224,7 +224,13 @@ def plot_run(
     """
     import h5py
 
-    from .features.table import FeatureError, check_output, open_checked, run_shaft_hz
+    from .features.table import (
+        DamagedRunError,
+        FeatureError,
+        check_output,
+        open_checked,
+        run_shaft_hz,
+    )
 
     output = check_output(output, FIGURE_SUFFIXES)
     if kind not in KINDS:
@@ -240,7 +246,19 @@ def plot_run(
             raise FeatureError(
                 f"run {rid} has no channel {channel!r}; channels: " + ", ".join(names)
             )
-        x = signals[rid, channel]
+        try:
+            x = signals[rid, channel]
+        except OSError as exc:  # e.g. a checksum mismatch in a damaged chunk
+            raise DamagedRunError(
+                f"{path}: run {rid} channel {channel}: cannot be read"
+                f" ({str(exc).splitlines()[0]})"
+            ) from None
+        bad = int(x.shape[0] - np.count_nonzero(np.isfinite(x)))
+        if bad:
+            raise DamagedRunError(
+                f"{path}: run {rid} channel {channel}: {bad} of {x.shape[0]} samples are not"
+                " finite (NaN or inf); nothing to plot"
+            )
         meta = signals.meta(rid)
         with h5py.File(path, "r") as f:
             attrs = f["runs"][rid][channel].attrs

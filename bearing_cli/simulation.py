@@ -554,6 +554,8 @@ def simulate_model(
         )
         if level > 0:
             y += level * rng.standard_normal(n_out)
+        if not np.isfinite(y).all():  # never store NaN samples as a finished run
+            raise SimulationError(f"channel {name}: the recorded signal is not finite")
         signals[name] = y
     core = slice(pad, pad + n_int)
     n_obs = len(names)

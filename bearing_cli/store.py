@@ -64,6 +64,8 @@ import numpy as np
 import pandas as pd
 
 # the lock lives in ``lock``; its names stay importable from here
+from .integrity import DamagedError as DamagedError
+from .integrity import check_file, missing_runs
 from .lock import LockedError as LockedError
 from .lock import OutputLock as OutputLock
 from .lock import StoreError as StoreError
@@ -175,18 +177,12 @@ def check_writable(output: Path, overwrite: bool = False, update: bool = False) 
     if output.exists():
         if not output.is_file():
             raise StoreError(f"{output}: exists and is not a regular file")
-        if not os.access(output, os.R_OK):
-            raise StoreError(f"{output}: exists and cannot be read")
-        if not h5py.is_hdf5(output):
+        try:
+            check_file(output)
+        except StoreError as exc:
             raise StoreError(
-                f"{output}: exists and is not an HDF5 file; refusing to replace it"
-                " (remove it or choose another output)"
-            )
-        if not is_ours(output):
-            raise StoreError(
-                f"{output}: is an HDF5 file that bearing did not write (no bearing_format"
-                " attribute); refusing to touch it (remove it or choose another output)"
-            )
+                f"{exc}; refusing to touch it (remove it or choose another output)"
+            ) from None
         if not (overwrite or update):
             raise StoreError(f"{output}: exists; use --force to replace it")
 
@@ -654,7 +650,10 @@ def _write_table(path: Path, key: str, df: pd.DataFrame) -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # NaturalNameWarning for dotted column names
         if df.empty:
-            df.to_hdf(path, key=key, mode="a", format="fixed")
+            # PyTables' "table" format cannot hold no rows; "fixed" gives every string
+            # column a 1 MB block even when empty (38 MB for a dataset of failed runs):
+            # no rows, so float columns lose nothing
+            df.astype(float).to_hdf(path, key=key, mode="a", format="fixed")
         else:
             df.to_hdf(
                 path,
@@ -900,18 +899,25 @@ def _read_table(path: Path, key: str) -> pd.DataFrame:
 
 
 def open_dataset(path: str | Path) -> Dataset:
-    """Open a dataset written by bearing (``StoreError`` if it is not one)."""
+    """Open a dataset written by bearing: ``StoreError`` (``integrity.DamagedError`` for a
+    damaged one) with one line that says what is wrong, if it is not a complete one."""
     path = Path(path)
-    if not path.is_file():
-        raise StoreError(f"{path}: no such file")
-    if not is_ours(path):
-        raise StoreError(f"{path}: not a dataset written by bearing")
-    runs = _read_table(path, "tables/runs")
-    table = _read_table(path, "tables/signals")
-    with h5py.File(path, "r") as f:
-        provenance = json.loads(f["provenance.json"].asstr()[()])
-        config = f["config.yaml"].asstr()[()]
-    done = runs.loc[runs["status"] == DONE, "recording_id"].tolist()
+    check_file(path)
+    try:
+        runs = _read_table(path, "tables/runs")
+        table = _read_table(path, "tables/signals")
+        with h5py.File(path, "r") as f:
+            provenance = json.loads(f["provenance.json"].asstr()[()])
+            config = f["config.yaml"].asstr()[()]
+        done = runs.loc[runs["status"] == DONE, "recording_id"].tolist()
+    except Exception as exc:  # noqa: BLE001 - PyTables and pandas raise many types
+        raise DamagedError(f"{path}: is damaged: cannot read its tables ({exc})") from None
+    lost = missing_runs(path, done)
+    if lost:
+        raise DamagedError(
+            f"{path}: is damaged: {len(lost)} of its {len(done)} finished run(s) have no"
+            f" samples in /runs (first: {lost[0]})"
+        )
     return Dataset(
         runs=runs, signals=Signals(path, table, done), provenance=provenance, config=config
     )

@@ -60,3 +60,30 @@ def noise_floor(x: np.ndarray, fs: float, freq: float, width_hz: float) -> float
 @pytest.fixture
 def scenario_factory():
     return make_scenario
+
+
+TINY_SWEEP = """\
+name: tiny
+bearing: "6003"
+operating: {shaft_speed_hz: 100, radial_load_n: 100, gravity: {enabled: false}}
+sensor: {sample_rate_hz: 20000, channels: [outer_ring.accel_x, outer_ring.accel_y]}
+simulation: {duration_s: 0.01, warmup_s: 0.002}
+seed: 2
+sweep:
+  grid:
+    operating.shaft_speed_hz: [80, 120]
+"""
+
+
+@pytest.fixture(scope="session")
+def tiny_dataset(tmp_path_factory):
+    """A 2-run dataset (6003 at 80 / 120 Hz, 10 ms at 20 kHz, 2 channels), simulated once
+    per session; copy it before changing it."""
+    from bearing_cli.runner import run_sweep
+    from bearing_cli.sweep import load_plan
+
+    d = tmp_path_factory.mktemp("tiny")
+    (d / "sweep.yaml").write_text(TINY_SWEEP)
+    summary = run_sweep(load_plan(d / "sweep.yaml"), d / "data.h5", n_jobs=1, echo=lambda m: None)
+    assert not summary.failed
+    return d / "data.h5"

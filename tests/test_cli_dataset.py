@@ -178,4 +178,4 @@ def test_sweep_then_info(tmp_path):
     ):
         assert part in result.output, result.output
     result = invoke("info", tmp_path / "cfg.yaml")
-    assert result.exit_code == 2 and "not a dataset written by bearing" in result.output
+    assert result.exit_code == 2 and "is not an HDF5 file" in result.output

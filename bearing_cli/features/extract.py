@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 
@@ -20,6 +21,13 @@ from .time_domain import time_features
 FEATURE_SET_VERSION = "1"
 
 FAULT_KEYS = ("ftf", "bpfo", "bpfi", "2bsf")
+
+
+# |x|^p overflows float64 beyond p ~ 64 for shocks of 1e5 m/s^2; Lahdelma & Juuso use
+# derivative orders 0..4; the kurtogram's finest level has 3 x 2^12 bands
+MAX_NORM_ORDER = 64.0
+MAX_DERIVATIVE_ORDER = 8.0
+MAX_KURTOGRAM_LEVEL = 12
 
 
 @dataclass(frozen=True)
@@ -44,19 +52,30 @@ class FeatureConfig:
     multiband_max_hz: float = 20000.0
 
     def __post_init__(self):
-        if any(p == 0 for p in self.orders):
-            raise ValueError("norm orders p must be non-zero")
-        if any(a < 0 for a in self.derivatives):
-            raise ValueError("derivative orders alpha must be >= 0")
+        # NaN, inf, negative and huge orders are typos (see MAX_NORM_ORDER)
+        bad = [p for p in self.orders if not (0 < p <= MAX_NORM_ORDER)]
+        if bad or not self.orders:
+            raise ValueError(
+                f"--orders: norm orders p must lie in (0, {MAX_NORM_ORDER:g}], got"
+                f" {', '.join(f'{p:g}' for p in bad) or 'none'}"
+            )
+        bad = [a for a in self.derivatives if not (0 <= a <= MAX_DERIVATIVE_ORDER)]
+        if bad or not self.derivatives:
+            raise ValueError(
+                f"--derivatives: derivative orders alpha must lie in [0,"
+                f" {MAX_DERIVATIVE_ORDER:g}], got {', '.join(f'{a:g}' for a in bad) or 'none'}"
+            )
         for lo, hi in self.bands_hz:
-            if not 0 <= lo < hi:
+            if not (0 <= lo < hi < math.inf):
                 raise ValueError(f"band ({lo:g}, {hi:g}) Hz: need 0 <= low < high")
-        if self.band_hz is not None and not 0 <= self.band_hz[0] < self.band_hz[1]:
+        if self.band_hz is not None and not 0 <= self.band_hz[0] < self.band_hz[1] < math.inf:
             raise ValueError(f"demodulation band {self.band_hz} Hz: need 0 <= low < high")
         if not 0 <= self.slip < 0.5:
             raise ValueError(f"slip must be in [0, 0.5), got {self.slip:g}")
-        if self.harmonics < 1 or self.nlevel < 1:
-            raise ValueError("harmonics and nlevel must be >= 1")
+        if self.harmonics < 1 or not 1 <= self.nlevel <= MAX_KURTOGRAM_LEVEL:
+            raise ValueError(
+                f"--nlevel must lie in [1, {MAX_KURTOGRAM_LEVEL}] and harmonics be >= 1"
+            )
         if self.multiband_width_hz is not None and not (
             self.multiband_width_hz > 0 and self.multiband_step_hz > 0
         ):

@@ -35,7 +35,7 @@ import os
 import shutil
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import h5py
@@ -43,6 +43,7 @@ import numpy as np
 import pandas as pd
 
 from .. import store
+from ..limits import worker_count
 from .extract import FEATURE_SET_VERSION, FeatureConfig, channel_features, fault_frequencies_hz
 
 GROUP = "features"
@@ -54,28 +55,18 @@ class FeatureError(ValueError):
     """Bad input for the feature commands; the message is meant for the user's screen."""
 
 
+class DamagedRunError(FeatureError):
+    """A run whose samples are not finite or cannot be read, inside a sound dataset."""
+
+
 # --- inputs ----------------------------------------------------------------------------
 def open_checked(path: str | Path) -> store.Dataset:
-    """``store.open_dataset`` with messages that say what is wrong with ``path``."""
-    path = Path(path)
-    if not path.exists():
-        raise FeatureError(f"{path}: no such file")
-    if path.is_dir():
-        raise FeatureError(f"{path}: is a directory, not a dataset file")
-    try:
-        is_hdf5 = h5py.is_hdf5(path)
-    except OSError as exc:
-        raise FeatureError(f"{path}: cannot read: {exc}") from None
-    if not is_hdf5:
-        raise FeatureError(f"{path}: not an HDF5 file (expected a dataset written by bearing)")
-    if not store.is_ours(path):
-        raise FeatureError(
-            f"{path}: an HDF5 file that bearing did not write (no bearing_format attribute)"
-        )
+    """``store.open_dataset`` with its message as a ``FeatureError`` (missing, not HDF5,
+    not ours, truncated, groups missing: see ``integrity``)."""
     try:
         return store.open_dataset(path)
-    except (store.StoreError, OSError, KeyError) as exc:
-        raise FeatureError(f"{path}: cannot read the dataset: {exc}") from None
+    except store.StoreError as exc:
+        raise FeatureError(str(exc)) from None
 
 
 def check_output(path: str | Path, suffixes: Sequence[str] = TABLE_SUFFIXES) -> Path:
@@ -150,16 +141,19 @@ def run_features(
     orders: dict[str, float],
     config: FeatureConfig,
     tune: bool = False,
-) -> tuple[str, str, dict]:
+) -> tuple[str, str, dict, str]:
     """Features of every channel of one run, read from ``path`` opened read-only.
 
-    Returns ``(recording_id, fingerprint, {"<channel>:<feature>": value})``. Channels that
-    are not 1-D or not in ``config.channels`` (when given) are skipped. ``tune``: call
-    ``tune_malloc`` first (done in worker processes).
+    Returns ``(recording_id, fingerprint, {"<channel>:<feature>": value}, problem)``.
+    Channels that are not 1-D or not in ``config.channels`` (when given) are skipped.
+    ``problem`` is empty for a sound run; a channel with samples that are not finite (NaN,
+    inf) or that cannot be read (a damaged chunk) has no features and is named there.
+    ``tune``: call ``tune_malloc`` first (done in worker processes).
     """
     if tune:
         tune_malloc()
     out: dict[str, float] = {}
+    problems: list[str] = []
     with h5py.File(path, "r") as f:
         group = f["runs"][recording_id]
         fp = fingerprint(group.attrs)
@@ -176,10 +170,18 @@ def run_features(
             ds = group[name]
             if ds.ndim != 1 or ds.shape[0] < 64:
                 continue
-            x = ds[()]
+            try:
+                x = ds[()]
+            except OSError as exc:  # e.g. a fletcher32 checksum mismatch
+                problems.append(f"{name}: cannot be read ({str(exc).splitlines()[0]})")
+                continue
+            bad = int(x.shape[0] - np.count_nonzero(np.isfinite(x)))
+            if bad:
+                problems.append(f"{name}: {bad} of {x.shape[0]} samples are not finite")
+                continue
             feats = channel_features(x, fs, shaft_hz, fault_hz, config)
             out.update({f"{name}{SEPARATOR}{k}": v for k, v in feats.items()})
-    return recording_id, fp, out
+    return recording_id, fp, out, "; ".join(problems)
 
 
 # --- the features group ----------------------------------------------------------------
@@ -274,6 +276,7 @@ class FeatureResult:
     n_channels: int
     stored: bool
     wall_time_s: float
+    damaged: dict[str, str] = field(default_factory=dict)  # run id -> what is wrong
 
     @property
     def feature_columns(self) -> list[str]:
@@ -311,6 +314,7 @@ def extract_dataset(
     dataset = open_checked(path)
     dataset.close()
     runs = dataset.runs
+    check_channels(config, dataset.signals.table)
     done_fs = runs.loc[runs["status"] == store.DONE, "fs"].astype(float)
     if config.band_hz is not None and len(done_fs) and config.band_hz[0] >= done_fs.min() / 2:
         raise FeatureError(
@@ -337,7 +341,8 @@ def extract_dataset(
             ]
         reuse_set = set(reuse)
         todo = done[~done["recording_id"].isin(reuse_set)]
-        workers = n_jobs != 1  # joblib runs n_jobs=1 in this process: leave it alone
+        n_workers = worker_count(n_jobs, len(todo))
+        workers = n_workers != 1  # joblib runs n_jobs=1 in this process: leave it alone
         tasks = [
             delayed(run_features)(
                 str(path),
@@ -350,39 +355,22 @@ def extract_dataset(
             for _, row in todo.iterrows()
         ]
         results: dict[str, tuple[str, dict]] = {}
+        damaged: dict[str, str] = {}
         total = len(tasks)
         if tasks:
-            parallel = Parallel(n_jobs=n_jobs, return_as="generator_unordered")
-            for i, (rid, fp, feats) in enumerate(parallel(tasks), start=1):
+            parallel = Parallel(n_jobs=n_workers, return_as="generator_unordered")
+            for i, (rid, fp, feats, problem) in enumerate(parallel(tasks), start=1):
                 results[rid] = (fp, feats)
+                if problem:
+                    damaged[rid] = problem
                 if progress is not None:
                     progress(i, total)
-        columns: list[str] = []
-        seen: set[str] = set()
-        if reuse:
-            columns = list(stored.values.columns)
-            seen = set(columns)
-        for rid in todo["recording_id"]:
-            for c in results[rid][1]:
-                if c not in seen:
-                    seen.add(c)
-                    columns.append(c)
-        rows, fps = {}, {}
-        for rid in done["recording_id"]:
-            if rid in reuse_set:
-                rows[rid] = stored.values.loc[rid]
-                fps[rid] = stored.fingerprints[rid]
-            else:
-                rows[rid] = pd.Series(results[rid][1], dtype=float)
-                fps[rid] = results[rid][0]
-        values = pd.DataFrame(
-            [rows[rid].reindex(columns) for rid in done["recording_id"]],
-            index=pd.Index(list(done["recording_id"]), name="recording_id"),
-            columns=columns,
-            dtype=float,
-        )
-        if save and (tasks or stored is None or set(stored.values.index) != set(values.index)):
-            write_feature_group(path, values, fps, config)
+        values, fps = _merge_values(list(done["recording_id"]), stored, reuse_set, results)
+        columns = list(values.columns)
+        # damaged runs are not stored: the next invocation reads (and reports) them again
+        keep = values.drop(index=list(damaged))
+        if save and (tasks or stored is None or set(stored.values.index) != set(keep.index)):
+            write_feature_group(path, keep, fps, config)
     table = done.reset_index(drop=True).merge(values.reset_index(), on="recording_id", how="left")
     n_channels = len({c.split(SEPARATOR, 1)[0] for c in columns})
     return FeatureResult(
@@ -392,7 +380,49 @@ def extract_dataset(
         n_channels=n_channels,
         stored=save,
         wall_time_s=time.perf_counter() - started,
+        damaged=damaged,
     )
+
+
+def _merge_values(
+    ids: list[str],
+    stored: StoredFeatures | None,
+    reused: set[str],
+    results: dict[str, tuple[str, dict]],
+) -> tuple[pd.DataFrame, dict[str, str]]:
+    """One row per run in ``ids``: stored rows for ``reused`` ones, fresh ``results``
+    (fingerprint, features) for the others; columns in first-seen order."""
+    columns = list(stored.values.columns) if reused else []
+    seen = set(columns)
+    for rid in ids:
+        for c in results.get(rid, ("", {}))[1]:
+            if c not in seen:
+                seen.add(c)
+                columns.append(c)
+    rows, fps = {}, {}
+    for rid in ids:
+        if rid in reused:
+            rows[rid], fps[rid] = stored.values.loc[rid], stored.fingerprints[rid]
+        else:
+            rows[rid], fps[rid] = pd.Series(results[rid][1], dtype=float), results[rid][0]
+    values = pd.DataFrame(
+        [rows[rid].reindex(columns) for rid in ids],
+        index=pd.Index(ids, name="recording_id"),
+        columns=columns,
+        dtype=float,
+    )
+    return values, fps
+
+
+def check_channels(config: FeatureConfig, signals: pd.DataFrame) -> None:
+    """``FeatureError`` if ``config.channels`` names a channel the dataset does not have."""
+    have = list(dict.fromkeys(signals["channel"])) if len(signals) else []
+    unknown = [c for c in config.channels or () if c not in have]
+    if unknown:
+        raise FeatureError(
+            f"no channel {', '.join(map(repr, unknown))} in the dataset; its channels: "
+            + (", ".join(have) or "none")
+        )
 
 
 def _lock(stack: contextlib.ExitStack, path: Path) -> None:
@@ -520,6 +550,27 @@ def mutual_information(values: np.ndarray, labels: np.ndarray, n_bins: int | Non
     return float(np.sum(joint[nz] * np.log2(joint[nz] / (pb @ pc)[nz])))
 
 
+RANK_ORDERS = ("fisher", "mi")
+
+
+def check_rank_options(table: pd.DataFrame, label: str, by: str) -> None:
+    """``FeatureError`` unless ``label`` is a column of ``table`` (the runs table will do:
+    the feature table has its columns) with two classes or more, and ``by`` an order."""
+    if by not in RANK_ORDERS:
+        raise FeatureError(f"--by must be fisher or mi, got {by!r}")
+    if label not in table.columns:
+        raise FeatureError(
+            f"no label column {label!r}; columns: "
+            + ", ".join(c for c in table.columns if SEPARATOR not in c)
+        )
+    labels = table[label].astype(str).to_numpy()
+    if np.unique(labels).shape[0] < 2:
+        raise FeatureError(
+            f"label {label!r} has a single class"
+            f" ({labels[0] if labels.size else 'no runs'}); nothing to separate"
+        )
+
+
 def rank_features(
     table: pd.DataFrame,
     label: str = "fault_type",
@@ -532,19 +583,8 @@ def rank_features(
     ``fisher`` (ties broken by mutual information) or ``mi``. Raises ``FeatureError`` if
     ``label`` is missing or has fewer than two classes.
     """
-    if label not in table.columns:
-        raise FeatureError(
-            f"no label column {label!r}; columns: "
-            + ", ".join(c for c in table.columns if SEPARATOR not in c)
-        )
+    check_rank_options(table, label, by)
     labels = table[label].astype(str).to_numpy()
-    if np.unique(labels).shape[0] < 2:
-        raise FeatureError(
-            f"label {label!r} has a single class"
-            f" ({labels[0] if labels.size else 'no runs'}); nothing to separate"
-        )
-    if by not in ("fisher", "mi"):
-        raise FeatureError(f"--by must be fisher or mi, got {by!r}")
     cols = list(columns) if columns is not None else feature_columns(table)
     if not cols:
         raise FeatureError("the table has no feature columns (named <channel>:<feature>)")

@@ -1,0 +1,85 @@
+"""Command-line options that must be refused before anything is computed or written:
+``features --orders/--derivatives/--nlevel`` out of range or NaN, ``--channel`` unknown,
+``--label``/``--by`` with ``--rank``; worker counts capped; ``--version``."""
+
+from __future__ import annotations
+
+import hashlib
+
+import joblib
+import pytest
+from typer.testing import CliRunner
+
+from bearing_cli import __version__
+from bearing_cli.cli import app
+from bearing_cli.features.table import extract_dataset
+from bearing_cli.limits import worker_count
+
+runner = CliRunner()
+
+
+def invoke(*args):
+    return runner.invoke(app, [str(a) for a in args])
+
+
+def _copy(tiny_dataset, tmp_path):
+    path = tmp_path / "data.h5"
+    path.write_bytes(tiny_dataset.read_bytes())
+    return path
+
+
+BAD_OPTIONS = {
+    "negative order": (["--orders", "-1"], "--orders: norm orders p must lie in (0, 64], got -1"),
+    "nan order": (["--orders", "1,nan"], "--orders: norm orders p must lie in (0, 64], got nan"),
+    "nan derivative": (["--derivatives", "nan"], "--derivatives: derivative orders alpha"),
+    "inf band": (["--band", "1000:inf"], "demodulation band"),
+    "deep kurtogram": (["--nlevel", "40"], "--nlevel must lie in [1, 12]"),
+    "unknown channel": (
+        ["--channel", "bogus"],
+        "no channel 'bogus' in the dataset; its channels: outer_ring.accel_x, outer_ring.accel_y",
+    ),
+    "unknown label": (["--rank", "--label", "bogus"], "no label column 'bogus'"),
+    "unknown order": (["--rank", "--by", "best"], "--by must be fisher or mi, got 'best'"),
+}
+
+
+@pytest.mark.parametrize("case", list(BAD_OPTIONS))
+def test_bad_feature_options_are_refused_before_anything_is_written(tiny_dataset, tmp_path, case):
+    """``--label bogus --rank`` wrote the table first and exited 2 afterwards; ``--orders
+    -1`` and NaN orders were accepted; ``--channel bogus`` gave a table of 0 columns."""
+    options, expected = BAD_OPTIONS[case]
+    path = _copy(tiny_dataset, tmp_path)
+    before = hashlib.sha256(path.read_bytes()).hexdigest()
+    result = invoke("features", path, "-o", tmp_path / "f.parquet", "-j", "1", *options)
+    assert result.exit_code == 2, result.output
+    assert result.stderr.startswith("error: ") and expected in result.stderr, result.stderr
+    assert not (tmp_path / "f.parquet").exists()
+    assert hashlib.sha256(path.read_bytes()).hexdigest() == before
+
+
+def test_worker_count_never_exceeds_the_tasks_or_the_cores():
+    cores = joblib.cpu_count()
+    assert worker_count(-1, 1000) == cores
+    assert worker_count(16, 8) == min(8, cores)
+    assert worker_count(1000, 10_000) == cores
+    assert worker_count(-2, 5) == max(1, min(cores - 1, 5))
+    assert worker_count(4, 0) == 1
+
+
+def test_features_caps_its_workers(tiny_dataset, tmp_path, monkeypatch):
+    """``features -j 1000`` on 2 runs started ~1000 workers; now at most one per run."""
+    seen = []
+    real = joblib.Parallel
+
+    def spy(*args, **kwargs):
+        seen.append(kwargs.get("n_jobs"))
+        return real(*args, **{**kwargs, "n_jobs": 1})
+
+    monkeypatch.setattr(joblib, "Parallel", spy)
+    result = extract_dataset(_copy(tiny_dataset, tmp_path), n_jobs=1000, save=False)
+    assert len(result.table) == 2 and seen and max(seen) <= 2
+
+
+def test_version():
+    result = invoke("--version")
+    assert result.exit_code == 0 and result.output.strip() == f"bearing {__version__}"
