@@ -250,8 +250,7 @@ def plot_run(
             x = signals[rid, channel]
         except OSError as exc:  # e.g. a checksum mismatch in a damaged chunk
             raise DamagedRunError(
-                f"{path}: run {rid} channel {channel}: cannot be read"
-                f" ({str(exc).splitlines()[0]})"
+                f"{path}: run {rid} channel {channel}: cannot be read ({str(exc).splitlines()[0]})"
             ) from None
         bad = int(x.shape[0] - np.count_nonzero(np.isfinite(x)))
         if bad:
