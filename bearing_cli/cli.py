@@ -148,6 +148,7 @@ _COMMAND_MODULES: list[str] = [
     "bearing_cli.cli_dataset",
     "bearing_cli.cli_features",
     "bearing_cli.cli_learn",
+    "bearing_cli.cli_calibrate",
 ]
 
 for _name in _COMMAND_MODULES:

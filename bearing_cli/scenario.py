@@ -401,6 +401,12 @@ class Scenario(_Model):
                 " structure.housing (mass_kg, inertia_kg_m2, support)"
             )
         rate = self.sensor.sample_rate_hz * self.simulation.oversampling
+        cutoff = self.sensor.path.direct_cutoff_hz
+        if cutoff is not None and cutoff >= 0.5 * rate:
+            raise ValueError(
+                f"sensor.path.direct_cutoff_hz: {cutoff:g} Hz must lie below half the"
+                f" integrator output rate ({0.5 * rate:g} Hz)"
+            )
         for i, mode in enumerate(self.sensor.path.modes):
             if mode.frequency_hz >= 0.5 * rate:
                 raise ValueError(

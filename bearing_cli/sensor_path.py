@@ -7,10 +7,13 @@ casing's resonances, and it records on top of the machine's ambient vibration an
 own electronic noise. The housing itself is a body of the multibody model
 (``structure.housing``); this module maps its acceleration ``a_h`` to the sensor signal
 
-    a_s = G [ d a_h + sum_i H_i a_h ] + n_e,
+    a_s = G [ d L a_h + sum_i H_i a_h ] + n_e,
     H_i(s) = g_i 2 zeta_i w_i s / (s^2 + 2 zeta_i w_i s + w_i^2),
+    L(s) = w_c^2 / (s^2 + sqrt(2) w_c s + w_c^2)   (or L = 1 without ``direct_cutoff_hz``),
 
 a modal superposition (Ewins, *Modal Testing*, 2000, ch. 2): a direct (rigid) term ``d``
+(the casing moving with the housing at low frequency; the optional Butterworth ``L``
+stands for the casing's mass line, which stops following the housing above ``w_c``)
 and one band-pass per structural mode ``i`` of natural frequency ``w_i = 2 pi f_i``,
 damping ratio ``zeta_i`` and modal gain ``g_i``. This form of ``H_i`` peaks at exactly
 ``w_i`` with ``|H_i| = g_i`` and has the half-power bandwidth ``2 zeta_i f_i``, so
@@ -21,7 +24,8 @@ record's band edge treats it as it treats the signal):
 * ambient vibration of the housing, a white acceleration of one-sided PSD ``S_a``
   that goes through the same path (so it carries the casing resonances, as a healthy
   record does);
-* the sensor's electronic noise: white ``S_w`` plus a ``1/f`` part ``S_p (1 kHz / f)``.
+* the sensor's electronic noise: white ``S_w`` plus a ``1/f`` part ``S_p (1 kHz / f)``;
+* narrow background lines (``tones``: sinusoids of given RMS and random phase).
 All levels are one-sided power spectral densities in (m/s^2)^2/Hz, so a floor means the
 same at any sample rate. The modes are discretised by the bilinear transform with the
 natural frequency pre-warped (Oppenheim & Schafer, *Discrete-Time Signal Processing*,
@@ -58,7 +62,22 @@ class SensorPathSpec(_Model):
     direct_gain: float = Field(
         1.0, ge=0, allow_inf_nan=False, description="rigid transmission d of the housing motion"
     )
+    direct_cutoff_hz: float | None = Field(
+        None,
+        gt=0,
+        allow_inf_nan=False,
+        description="corner of the 2nd-order Butterworth low-pass L on the direct term"
+        " (the casing's mass line); none: flat",
+    )
     modes: list[ModeSpec] = Field(default_factory=list, description="structural modes")
+
+
+class ToneSpec(_Model):
+    """A narrow line of the machine's background (electrical, fan, coupling), as found in
+    a healthy record: a sinusoid of random phase."""
+
+    frequency_hz: float = Field(gt=0, allow_inf_nan=False, description="frequency, Hz")
+    rms_m_s2: float = Field(ge=0, allow_inf_nan=False, description="RMS level, m/s^2")
 
 
 class NoiseFloorSpec(_Model):
@@ -75,6 +94,9 @@ class NoiseFloorSpec(_Model):
     )
     pink_low_hz: float = Field(
         1.0, gt=0, allow_inf_nan=False, description="below this the 1/f noise stays flat, Hz"
+    )
+    tones: list[ToneSpec] = Field(
+        default_factory=list, description="narrow background lines at the sensor"
     )
 
 
@@ -97,6 +119,9 @@ def path_response(path: SensorPathSpec, freq_hz: np.ndarray) -> np.ndarray:
     """The continuous-time transfer ``G (d + sum_i H_i(j 2 pi f))`` (complex)."""
     s = 2j * np.pi * np.asarray(freq_hz, dtype=float)
     total = np.full(s.shape, complex(path.direct_gain))
+    if path.direct_cutoff_hz is not None:
+        wc = 2 * np.pi * path.direct_cutoff_hz
+        total *= wc * wc / (s * s + math.sqrt(2.0) * wc * s + wc * wc)
     for m in path.modes:
         w = 2 * np.pi * m.frequency_hz
         total += (
@@ -105,12 +130,26 @@ def path_response(path: SensorPathSpec, freq_hz: np.ndarray) -> np.ndarray:
     return path.gain * total
 
 
+def direct_filter(cutoff_hz: float, rate_hz: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(b, a)`` of the 2nd-order Butterworth low-pass on the direct term (bilinear,
+    pre-warped at the corner: ``|L| = 1/sqrt(2)`` there exactly)."""
+    if not 0 < cutoff_hz < 0.5 * rate_hz:
+        raise ValueError(
+            f"direct_cutoff_hz {cutoff_hz:g} Hz: needs to lie below the {0.5 * rate_hz:g} Hz"
+            " Nyquist frequency of the rate it is applied at"
+        )
+    return signal.butter(2, cutoff_hz, fs=rate_hz)
+
+
 def settling_samples(path: SensorPathSpec, rate_hz: float) -> int:
-    """Samples for the slowest mode's free response to decay by e^-6 (about 0.25 %)."""
-    if not path.modes:
+    """Samples for the slowest mode's (or the low-pass's, decay rate w_c / sqrt(2)) free
+    response to decay by e^-6 (about 0.25 %)."""
+    rates = [m.damping_ratio * 2 * np.pi * m.frequency_hz for m in path.modes]
+    if path.direct_cutoff_hz is not None:
+        rates.append(2 * np.pi * path.direct_cutoff_hz / math.sqrt(2.0))
+    if not rates:
         return 0
-    slowest = min(m.damping_ratio * 2 * np.pi * m.frequency_hz for m in path.modes)
-    return int(math.ceil(6.0 / slowest * rate_hz))
+    return int(math.ceil(6.0 / min(rates) * rate_hz))
 
 
 def apply_path(accel: np.ndarray, rate_hz: float, path: SensorPathSpec) -> np.ndarray:
@@ -120,10 +159,14 @@ def apply_path(accel: np.ndarray, rate_hz: float, path: SensorPathSpec) -> np.nd
     leaves them in (the padding of ``scipy.signal.filtfilt``), so the record opens in a
     steady state instead of ringing in from rest."""
     x = np.asarray(accel, dtype=float)
-    out = path.direct_gain * x
+    lead = min(settling_samples(path, rate_hz), x.shape[0] - 1)
+    padded = np.concatenate([2 * x[0] - x[lead:0:-1], x])
+    if path.direct_cutoff_hz is None:
+        out = path.direct_gain * x
+    else:
+        b, a = direct_filter(path.direct_cutoff_hz, rate_hz)
+        out = path.direct_gain * signal.lfilter(b, a, padded)[lead:]
     if path.modes:
-        lead = min(settling_samples(path, rate_hz), x.shape[0] - 1)
-        padded = np.concatenate([2 * x[0] - x[lead:0:-1], x])
         for m in path.modes:
             b, a = mode_filter(m, rate_hz)
             out = out + signal.lfilter(b, a, padded)[lead:]
@@ -164,6 +207,13 @@ def sensor_signal(
     out = apply_path(housing_accel + ambient, rate_hz, path)
     out += white_noise(n, rate_hz, floor.white_psd_m2_s4_per_hz, rng)
     out += pink_noise(n, rate_hz, floor.pink_psd_at_1khz_m2_s4_per_hz, floor.pink_low_hz, rng)
+    t = np.arange(n) / rate_hz
+    for tone in floor.tones:
+        if tone.frequency_hz < 0.5 * rate_hz:
+            phase = rng.uniform(0.0, 2 * np.pi)
+            out += (
+                tone.rms_m_s2 * math.sqrt(2.0) * np.sin(2 * np.pi * tone.frequency_hz * t + phase)
+            )
     return out
 
 

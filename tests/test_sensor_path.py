@@ -146,3 +146,14 @@ def test_noise_floor_psd_through_the_path_matches_its_closed_form():
 def test_mode_above_nyquist_is_refused():
     with pytest.raises(ValueError, match="Nyquist"):
         mode_filter(ModeSpec(frequency_hz=30_000, damping_ratio=0.05, gain=1), RATE)
+
+
+def test_tones_have_their_rms_and_frequency():
+    """A tone of RMS A adds A^2 to the variance (to 1 %, 200 periods) at its frequency."""
+    from bearing_cli.sensor_path import ToneSpec
+
+    floor = NoiseFloorSpec(tones=[ToneSpec(frequency_hz=4145.5, rms_m_s2=0.5)])
+    x = sensor_signal(np.zeros(48_000), RATE, SensorPathSpec(), floor, np.random.default_rng(5))
+    assert np.std(x) == pytest.approx(0.5, rel=0.01)
+    spectrum = np.abs(np.fft.rfft(x * np.hanning(x.size)))
+    assert np.fft.rfftfreq(x.size, 1 / RATE)[np.argmax(spectrum)] == pytest.approx(4145.5, abs=1.0)

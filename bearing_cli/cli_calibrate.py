@@ -1,0 +1,96 @@
+"""``bearing calibrate``: fit the rig's sensor path and noise floor to a healthy record
+and write the rig scenario (a thin command over ``bearing_cli.calibrate``)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import typer
+import yaml
+
+DEFAULT_PRIORS = Path("configs/sim2real/cwru_rig_priors.yaml")
+
+
+def _fail(message: str) -> None:
+    from .cli import fail
+
+    fail(message)
+
+
+def calibrate_cmd(
+    record: Path = typer.Argument(..., help="a HEALTHY CWRU .mat record (e.g. normal_0_97.mat)"),
+    output: Path = typer.Option(..., "-o", "--output", help="rig scenario YAML to write"),
+    priors: Path = typer.Option(
+        DEFAULT_PRIORS, "--priors", help="scenario of what is known about the rig (not fitted)"
+    ),
+    pins: Path = typer.Option(
+        None, "--pins", help="extra pins (JSON sha256 -> {file: official name}) for excerpts"
+    ),
+    simulate_s: float = typer.Option(
+        1.0,
+        "--simulate-s",
+        min=0.1,
+        max=10.0,
+        help="seconds of the healthy rig simulated to check the fit",
+    ),  # fmt: skip
+    force: bool = typer.Option(False, "--force", help="overwrite an existing output file"),
+):
+    """Fit resonances, damping, gains and noise floor to a healthy record's spectrum and
+    level; write the full rig scenario. Fault records are refused: calibration uses
+    healthy data only."""
+    from .calibrate import calibrate_rig, summary_lines
+    from .realdata import CwruError, read_cwru
+    from .scenario import ScenarioError, read_yaml, scenario_from_dict
+
+    if output.exists() and not force:
+        _fail(f"{output}: exists (use --force to overwrite)")
+    extra = None
+    if pins is not None:
+        try:
+            extra = json.loads(pins.read_text())
+        except (OSError, ValueError) as exc:
+            _fail(f"{pins}: cannot read the pin table: {exc}")
+    try:
+        rec = read_cwru(record, extra)
+    except CwruError as exc:
+        _fail(str(exc))
+    if rec.fault_type != "normal":
+        _fail(
+            f"{record}: is a {rec.fault_type} fault record ({rec.extra['source_file']});"
+            " calibration uses healthy records only (normal_*.mat)"
+        )
+    try:
+        prior_data, _ = read_yaml(priors)
+        scenario_from_dict(prior_data, str(priors))
+    except ScenarioError as exc:
+        _fail(str(exc))
+    x = rec.signals["drive_end.accel"]
+    typer.echo(
+        f"calibrating on {rec.extra['source_file']}: {x.size / rec.fs:.2f} s at {rec.fs:g} Hz"
+    )
+    cal = calibrate_rig(x, rec.fs, rec.speed_rpm / 60.0, prior_data, simulate_s=simulate_s)
+    try:
+        scenario_from_dict(cal.scenario, "calibrated rig")
+    except ScenarioError as exc:
+        _fail(f"the calibrated scenario is not valid: {exc}")
+    cal.scenario["name"] = "cwru rig (calibrated)"
+    header = [
+        "The CWRU rig, calibrated by `bearing calibrate` on a healthy record only:",
+        f"  source {rec.extra['source_file']} ({rec.extra['source_name']}),"
+        f" sha256 {rec.extra['source_sha256']}, {rec.speed_rpm:g} rpm, {rec.fs:g} Hz",
+        f"  priors {priors}",
+        *("  " + line for line in summary_lines(cal)),
+        "Fault records were never used. See docs/sim2real.md.",
+    ]
+    output.parent.mkdir(parents=True, exist_ok=True)
+    text = "".join(f"# {line}\n" for line in header)
+    text += yaml.safe_dump(cal.scenario, sort_keys=False, width=100)
+    output.write_text(text)
+    for line in summary_lines(cal):
+        typer.echo(f"  {line}")
+    typer.echo(f"wrote {output}")
+
+
+def register(app: typer.Typer) -> None:
+    app.command("calibrate")(calibrate_cmd)

@@ -1,0 +1,140 @@
+# The CWRU rig, calibrated by `bearing calibrate` on a healthy record only:
+#   source 97.mat (normal_0_97.mat), sha256 16bf48babcf1c7ac224bc1a81cd9eafdb27e42d5cf559761907e067e8eeadf3c, 1796 rpm, 48000 Hz
+#   priors configs/sim2real/cwru_rig_priors.yaml
+#   fit residual (model vs record broadband PSD, 10 modes): 3.61 dB RMS
+#   direct term corner: 2717 Hz; ambient PSD 7.79e-06 (m/s^2)^2/Hz; electronic white 9.62e-09 (m/s^2)^2/Hz
+#   mode    561.6 Hz  zeta 0.0401  gain 1.857
+#   mode   2626.7 Hz  zeta 0.0789  gain 1.559
+#   mode   3626.9 Hz  zeta 0.0155  gain 0.208
+#   mode   3748.9 Hz  zeta 0.0105  gain 0.386
+#   mode   3904.8 Hz  zeta 0.0030  gain 0.254
+#   mode   3981.5 Hz  zeta 0.0030  gain 0.225
+#   mode   3982.7 Hz  zeta 0.0041  gain 0.003
+#   mode   5089.7 Hz  zeta 0.0107  gain 0.319
+#   mode   5268.9 Hz  zeta 0.0141  gain 0.324
+#   mode   7816.2 Hz  zeta 0.0030  gain 0.145
+#   strongest tones (m/s^2 RMS): 4144 Hz 0.418, 4264 Hz 0.294, 8409 Hz 0.151, 4384 Hz 0.139, 360 Hz 0.119, 1437 Hz 0.111
+#   RMS: record 0.7128 m/s^2, simulated healthy rig 0.6778 m/s^2; kurtosis 2.764 / 2.771
+#   12 kHz residual (simulated healthy rig vs record, broadband PSD 150 Hz - 5 kHz): 3.21 dB RMS
+# Fault records were never used. See docs/sim2real.md.
+name: cwru rig (calibrated)
+bearing: 6205-2RS
+operating:
+  shaft_speed_hz: 29.9333
+  radial_load_n: 300
+structure:
+  outer_ring:
+    support:
+      stiffness_x_n_per_m: 200000000.0
+      stiffness_y_n_per_m: 200000000.0
+      stiffness_rot_n_m_per_rad: 100.0
+      damping_x_n_s_per_m: 350.0
+      damping_y_n_s_per_m: 350.0
+      damping_rot_n_m_s_per_rad: 0.005
+  housing:
+    mass_kg: 4.0
+    inertia_kg_m2: 0.02
+    support:
+      stiffness_x_n_per_m: 6300000.0
+      stiffness_y_n_per_m: 6300000.0
+      stiffness_rot_n_m_per_rad: 3200.0
+      damping_x_n_s_per_m: 500.0
+      damping_y_n_s_per_m: 500.0
+      damping_rot_n_m_s_per_rad: 2.5
+sensor:
+  sample_rate_hz: 12000
+  channels:
+  - sensor.accel_y
+  path:
+    gain: 1.0
+    direct_gain: 1.0
+    direct_cutoff_hz: 2717.3
+    modes:
+    - frequency_hz: 561.58
+      damping_ratio: 0.040139
+      gain: 1.8569
+    - frequency_hz: 2626.7
+      damping_ratio: 0.078903
+      gain: 1.5585
+    - frequency_hz: 3626.9
+      damping_ratio: 0.015521
+      gain: 0.20788
+    - frequency_hz: 3748.9
+      damping_ratio: 0.010542
+      gain: 0.38617
+    - frequency_hz: 3904.8
+      damping_ratio: 0.0030048
+      gain: 0.25442
+    - frequency_hz: 3981.5
+      damping_ratio: 0.003
+      gain: 0.22542
+    - frequency_hz: 3982.7
+      damping_ratio: 0.0041429
+      gain: 0.0025472
+    - frequency_hz: 5089.7
+      damping_ratio: 0.010699
+      gain: 0.319
+    - frequency_hz: 5268.9
+      damping_ratio: 0.014149
+      gain: 0.32419
+    - frequency_hz: 7816.2
+      damping_ratio: 0.003
+      gain: 0.14456
+  noise_floor:
+    ambient_psd_m2_s4_per_hz: 7.794e-06
+    white_psd_m2_s4_per_hz: 9.617e-09
+    pink_psd_at_1khz_m2_s4_per_hz: 0.0
+    pink_low_hz: 1.0
+    tones:
+    - frequency_hz: 4144.4
+      rms_m_s2: 0.4182
+    - frequency_hz: 4264.1
+      rms_m_s2: 0.2942
+    - frequency_hz: 8408.6
+      rms_m_s2: 0.15058
+    - frequency_hz: 4383.8
+      rms_m_s2: 0.13876
+    - frequency_hz: 359.92
+      rms_m_s2: 0.11914
+    - frequency_hz: 1436.7
+      rms_m_s2: 0.1106
+    - frequency_hz: 688.31
+      rms_m_s2: 0.095408
+    - frequency_hz: 657.92
+      rms_m_s2: 0.090908
+    - frequency_hz: 540.15
+      rms_m_s2: 0.085884
+    - frequency_hz: 4024.7
+      rms_m_s2: 0.083676
+    - frequency_hz: 645.61
+      rms_m_s2: 0.076938
+    - frequency_hz: 161.67
+      rms_m_s2: 0.074736
+    - frequency_hz: 4190.1
+      rms_m_s2: 0.074527
+    - frequency_hz: 972.63
+      rms_m_s2: 0.068041
+    - frequency_hz: 598.48
+      rms_m_s2: 0.066976
+    - frequency_hz: 419.6
+      rms_m_s2: 0.060108
+    - frequency_hz: 449.02
+      rms_m_s2: 0.059264
+    - frequency_hz: 479.32
+      rms_m_s2: 0.054009
+    - frequency_hz: 2689.9
+      rms_m_s2: 0.043764
+    - frequency_hz: 191.55
+      rms_m_s2: 0.040854
+    - frequency_hz: 2556.8
+      rms_m_s2: 0.039417
+    - frequency_hz: 1078.4
+      rms_m_s2: 0.038018
+    - frequency_hz: 147.72
+      rms_m_s2: 0.037125
+    - frequency_hz: 718.69
+      rms_m_s2: 0.036784
+simulation:
+  duration_s: 1.0
+  warmup_s: 0.05
+seed: 97
