@@ -30,7 +30,7 @@ import sys
 import time
 from pathlib import Path
 
-import click
+import typer
 import yaml
 
 REPO = Path(__file__).resolve().parent.parent
@@ -50,7 +50,7 @@ def bearing(*args: object, capture: bool = False) -> str:
             code = 0
         except SystemExit as exc:
             code = exc.code or 0
-        except click.exceptions.Exit as exc:
+        except typer.Exit as exc:  # typer's own exit (it vendors click)
             code = exc.exit_code
     if code != 0:
         print(buffer.getvalue(), end="")
