@@ -46,8 +46,9 @@ def bearing(*args: object, capture: bool = False) -> str:
     buffer = io.StringIO()
     with contextlib.redirect_stdout(buffer) if capture else contextlib.nullcontext():
         try:
-            app([str(a) for a in args], standalone_mode=False)
-            code = 0
+            # standalone_mode=False: a command's exit code is returned, not raised
+            returned = app([str(a) for a in args], standalone_mode=False)
+            code = returned if isinstance(returned, int) else 0
         except SystemExit as exc:
             code = exc.code or 0
         except typer.Exit as exc:  # typer's own exit (it vendors click)
