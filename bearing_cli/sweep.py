@@ -57,10 +57,10 @@ from pydantic import (
     model_validator,
 )
 
+from .limits import MAX_RUNS
 from .sampling import DISTRIBUTIONS, SampleSpec, dist_error_hint
 from .scenario import Scenario, ScenarioError, format_validation_error, read_yaml
 
-MAX_RUNS = 1_000_000
 RANGE_DIGITS = 12
 
 
@@ -349,6 +349,28 @@ def _axes(
     return axes
 
 
+def _axis_length(axis: list[Any] | Range) -> int:
+    return axis.num if isinstance(axis, Range) else len(axis)
+
+
+def check_run_count(spec: SweepSpec, source: str) -> int:
+    """The number of runs of ``spec``, from the axes' lengths (nothing is expanded);
+    ``ScenarioError`` above ``limits.MAX_RUNS``."""
+    factors = [_axis_length(a) for a in spec.grid.values()]
+    factors += [min(map(_axis_length, g.values()), default=0) for g in spec.zip]
+    if spec.sample is not None:
+        factors.append(spec.sample.n)
+    n_runs = math.prod(factors) * spec.repeats
+    if n_runs > MAX_RUNS:
+        shown = " x ".join(f"{n:,}" for n in factors) or "1"
+        raise ScenarioError(
+            f"{source}: sweep: {n_runs:,} runs ({shown} x {spec.repeats:,} repeat(s)), more"
+            f" than the {MAX_RUNS:,} runs a dataset may have; split the sweep into several"
+            " files or draw a sample of it (sweep.sample)"
+        )
+    return n_runs
+
+
 def _base_for_paths(base: dict) -> tuple[dict, bool]:
     """The base scenario with every default filled in when it validates on its own (so that
     every existing path is a key), else the base as written (missing keys are created)."""
@@ -390,12 +412,10 @@ def expand(data: Any, text: str, source: str) -> SweepPlan:
         from .scenario import scenario_from_dict
 
         return plan_from_scenario(scenario_from_dict(data, source), text, source)
+    check_run_count(spec, source)  # before any axis is built
     base_seed = data.get("seed", 0)
     axes = _axes(spec, source, base_seed if isinstance(base_seed, int) else 0)
     repeats = spec.repeats
-    n_runs = math.prod(len(rows) for _, rows, _ in axes) * repeats
-    if n_runs > MAX_RUNS:
-        raise ScenarioError(f"{source}: the sweep has {n_runs} runs, more than {MAX_RUNS}")
     paths = [p for ps, _, _ in axes for p in ps]
     # parents before children (a swept list, then an entry of it)
     order = sorted(range(len(paths)), key=lambda i: len(split_path(paths[i])))
@@ -420,11 +440,11 @@ def expand(data: Any, text: str, source: str) -> SweepPlan:
                 errors.append(error)
             index += repeats
             continue
+        point_json = _PointJson(resolved)
         for r in range(repeats):
-            run_dict = copy.deepcopy(resolved)
-            seed = derive_seed(run_dict, r)
-            run_dict["seed"] = seed
-            rid = run_id_of(run_dict)
+            seed = point_json.seed(r)
+            run_dict = {**resolved, "seed": seed}  # sections shared: read-only
+            rid = point_json.run_id(seed)
             where = _describe_point(paths, values) + (f", repeat {r}" if repeats > 1 else "")
             if rid in by_id:
                 errors.append(
@@ -477,9 +497,10 @@ def _sweep_errors(exc: ValidationError, source: str) -> str:
 
 
 def _resolve(start, create, paths, values, order, axes, source):
-    run = copy.deepcopy(start)
+    run = dict(start)  # copied along each swept path only: ``start`` is shared
     where_of = {p: w for ps, _, w in axes for p in ps}
     for i in order:
+        _copy_along(run, paths[i])
         try:
             set_path(run, paths[i], copy.deepcopy(values[i]), create)
         except PathError as exc:
@@ -508,7 +529,55 @@ def _resolve(start, create, paths, values, order, axes, source):
                 one = one.replace(f"{source}: ", f"{source}: {where_of[swept]} = {value}: ", 1)
             lines.append(one)
         return None, "\n".join(dict.fromkeys(lines))
-    return scenario.model_dump(mode="json"), None
+    resolved = scenario.model_dump(mode="json")
+    if not create:  # ``start`` is the base resolved: share the sections nothing changed
+        for key, section in resolved.items():
+            if isinstance(section, dict | list) and start.get(key) == section:
+                resolved[key] = start[key]
+    return resolved, None
+
+
+def _copy_along(data: dict, path: str) -> None:
+    """Replace every container on the way to ``path`` by a shallow copy, so that setting
+    the value there leaves the containers it shares with other runs alone."""
+    node = data
+    for part in split_path(path)[:-1]:
+        try:
+            child = node[part]
+        except (KeyError, IndexError, TypeError):
+            return  # set_path reports the missing part
+        if not isinstance(child, dict | list):
+            return
+        node[part] = child = copy.copy(child)
+        node = child
+
+
+class _PointJson:
+    """Canonical JSON of a resolved run, section by section, so that the seeds and ids of
+    its repeats cost one serialisation: ``canonical_json`` of a dict is
+    ``{"key":value,...}`` in sorted key order, so the pieces join to the same text."""
+
+    def __init__(self, resolved: dict):
+        self._parts = {k: canonical_json(v) for k, v in resolved.items() if k != "seed"}
+        scenario = ",".join(
+            f"{canonical_json(k)}:{v}" for k, v in sorted(self._parts.items()) if k != "name"
+        )
+        self._scenario = "{" + scenario + "}"
+        self._base_seed = resolved.get("seed", 0)
+
+    def seed(self, repeat: int) -> int:
+        """``derive_seed(resolved, repeat)``."""
+        text = (
+            f'{{"base_seed":{canonical_json(self._base_seed)},"repeat":{repeat},'
+            f'"scenario":{self._scenario}}}'
+        )
+        return int.from_bytes(hashlib.sha256(text.encode()).digest()[:8], "big") >> 1
+
+    def run_id(self, seed: int) -> str:
+        """``run_id_of({**resolved, "seed": seed})``."""
+        parts = {**self._parts, "seed": canonical_json(seed)}
+        text = "{" + ",".join(f"{canonical_json(k)}:{v}" for k, v in sorted(parts.items())) + "}"
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 class _OneError:
