@@ -9,7 +9,18 @@ from pathlib import Path
 import typer
 import yaml
 
-DEFAULT_PRIORS = Path("configs/sim2real/cwru_rig_priors.yaml")
+# the shipped priors, found beside the package (a checkout or an editable install)
+DEFAULT_PRIORS = (
+    Path(__file__).resolve().parents[1] / "configs" / "sim2real" / "cwru_rig_priors.yaml"
+)
+
+
+def _shown(path: Path) -> str:
+    """``path`` relative to the checkout when it lies inside (a portable header)."""
+    try:
+        return str(path.resolve().relative_to(DEFAULT_PRIORS.parents[2]))
+    except ValueError:
+        return str(path)
 
 
 def _fail(message: str) -> None:
@@ -79,7 +90,7 @@ def calibrate_cmd(
         "The CWRU rig, calibrated by `bearing calibrate` on a healthy record only:",
         f"  source {rec.extra['source_file']} ({rec.extra['source_name']}),"
         f" sha256 {rec.extra['source_sha256']}, {rec.speed_rpm:g} rpm, {rec.fs:g} Hz",
-        f"  priors {priors}",
+        f"  priors {_shown(priors)}",
         *("  " + line for line in summary_lines(cal)),
         "Fault records were never used. See docs/sim2real.md.",
     ]
