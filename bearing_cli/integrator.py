@@ -21,7 +21,12 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from . import jit_cache
 from .kernel import CONTACT_INNER, CONTACT_OUTER, new_workspace, rhs
+
+# before the @njit(cache=True) below: the cache is keyed on this file, kernel.py and
+# layout.py, so a changed kernel is never run from a stale integrator build
+jit_cache.install()
 
 # Dormand-Prince 5(4) tableau.
 C2, C3, C4, C5 = 1 / 5, 3 / 10, 4 / 5, 8 / 9

@@ -71,6 +71,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from . import jit_cache
 from .layout import (  # noqa: F401  (re-exported: the kernel's indices live there)
     BALL_SPIN,
     BALL_VX,
@@ -116,6 +117,9 @@ from .layout import (  # noqa: F401  (re-exported: the kernel's indices live the
     StateLayout,
     work_lanes,
 )
+
+# before the @njit(cache=True) below: the cache is keyed on this file and what it imports
+jit_cache.install()
 
 TWO_PI = 2.0 * np.pi
 

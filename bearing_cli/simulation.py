@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import signal
 
-from . import integrator
+from . import integrator, jit_cache
 from .channels import DERIVATIVE, SENSOR, STATE, observable, parse_channel
 from .faults import fault_arrays, scenario_label
 from .geometry import BearingGeometry, BearingMasses, bearing_masses, kinematic_frequencies
@@ -392,6 +392,7 @@ def integrate_model(
     scratch, contact, contact_tmp = integrator.new_scratch(y.shape[0], model.layout.n_balls)
     per_chunk = max(1, int(round(CHUNK_S / record_dt)))
     t, h, done, status = t0, 1e-7, 0, integrator.OK
+    jit_cache.announce_compile(integrator.integrate)  # so that the first run does not look hung
     while t < t_end and status == integrator.OK:
         upto = min(n_record, done + per_chunk)
         stop = t_end if upto == n_record else record_t0 + (upto - 1) * record_dt

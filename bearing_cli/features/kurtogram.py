@@ -33,6 +33,10 @@ import scipy.fft as sp_fft
 from numba import njit
 from scipy.signal import firwin
 
+from .. import jit_cache
+
+jit_cache.install()  # before the @njit(cache=True) below
+
 FIR_LENGTH = 16  # prototype order (Antoni's default), the ternary one is 3/2 longer
 FIR_CUTOFF = 0.4  # prototype cut-off, fraction of Nyquist
 

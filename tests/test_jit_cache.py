@@ -1,0 +1,75 @@
+"""numba's cache cannot serve a stale build: a compiled function's cache is keyed on its
+module and every module of the package it imports, so editing only the callee's file
+recompiles the caller (numba alone keeps the old build: checked here as the control)."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+from bearing_cli import jit_cache
+
+RUN = """
+import sys
+from pathlib import Path
+sys.path.insert(0, {parent!r})
+if {keyed!r}:
+    from bearing_cli import jit_cache
+    jit_cache.install(Path({package!r}))
+import {name}.outer
+announced = {keyed!r} and jit_cache.announce_compile({name}.outer.f)
+print(announced, {name}.outer.f(1.0), sum({name}.outer.f.stats.cache_hits.values()))
+"""
+
+
+def _package(tmp_path: Path, name: str) -> Path:
+    package = tmp_path / name
+    package.mkdir()
+    (package / "__init__.py").write_text("")
+    (package / "inner.py").write_text(
+        "from numba import njit\n\n\n@njit(cache=True)\ndef g(x):\n    return x + 1.0\n"
+    )
+    (package / "outer.py").write_text(
+        "from numba import njit\n\nfrom .inner import g\n\n\n"
+        "@njit(cache=True)\ndef f(x):\n    return g(x)\n"
+    )
+    return package
+
+
+def _run(tmp_path: Path, package: Path, keyed: bool) -> list[str]:
+    code = RUN.format(parent=str(tmp_path), package=str(package), name=package.name, keyed=keyed)
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    out = subprocess.run(
+        [sys.executable, "-c", textwrap.dedent(code)],
+        capture_output=True,
+        text=True,
+        check=True,
+        env=env,
+        timeout=300,
+    )
+    if keyed:  # the compile notice goes to stderr, once, only when numba will compile
+        assert ("compiling the simulation kernel" in out.stderr) == (out.stdout[0] == "T")
+    return out.stdout.split()
+
+
+def test_editing_only_the_callee_recompiles_the_caller(tmp_path):
+    for keyed in (True, False):
+        package = _package(tmp_path, f"pkg_{'keyed' if keyed else 'plain'}")
+        assert _run(tmp_path, package, keyed) == [str(keyed), "2.0", "0"]  # compiled
+        assert _run(tmp_path, package, keyed) == ["False", "2.0", "1"]  # from the cache
+        inner = package / "inner.py"
+        inner.write_text(inner.read_text().replace("x + 1.0", "x + 2.0"))
+        result = _run(tmp_path, package, keyed)
+        if keyed:
+            assert result == ["True", "3.0", "0"]  # recompiled with the new callee
+        else:
+            assert result == ["False", "2.0", "1"]  # numba's own stamp: stale (the bug)
+
+
+def test_the_kernel_cache_is_keyed_on_what_the_integrator_imports():
+    names = [p.name for p in jit_cache.source_closure(jit_cache.PACKAGE_DIR / "integrator.py")]
+    assert {"integrator.py", "kernel.py", "layout.py", "jit_cache.py"} <= set(names)
+    assert "cli.py" not in names and "scenario.py" not in names  # editing them keeps the cache
