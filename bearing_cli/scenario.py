@@ -256,8 +256,10 @@ class ContactSpec(_Model):
 class HousingSpec(_Model):
     """A rigid housing between the outer ring and ground (the sensor's body)."""
 
-    mass_kg: PositiveFloat = Field(description="mass of the housing, kg")
-    inertia_kg_m2: PositiveFloat = Field(description="polar moment of inertia, kg m^2")
+    mass_kg: Ranged(1e-3, 1e5, "kg") = Field(description="mass of the housing, kg")
+    inertia_kg_m2: Ranged(1e-12, 1e5, "kg m^2") = Field(
+        description="polar moment of inertia, kg m^2"
+    )
     support: SupportSpec = Field(description="spring-damper of the housing to ground")
 
     @model_validator(mode="after")
