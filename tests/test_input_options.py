@@ -83,3 +83,11 @@ def test_features_caps_its_workers(tiny_dataset, tmp_path, monkeypatch):
 def test_version():
     result = invoke("--version")
     assert result.exit_code == 0 and result.output.strip() == f"bearing {__version__}"
+
+
+@pytest.mark.parametrize("speed", ["inf", "nan", "0", "-3"])
+def test_frequencies_needs_a_finite_positive_speed(speed):
+    """``frequencies --speed inf`` printed inf/nan."""
+    result = invoke("frequencies", "6003", "--speed", speed)
+    assert result.exit_code == 2
+    assert result.stderr.startswith("error: --speed must be a finite shaft speed > 0 Hz")
