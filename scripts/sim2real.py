@@ -110,7 +110,12 @@ def class_sweeps(rig: dict, domain: dict) -> dict[str, dict]:
     base["simulation"]["duration_s"] = domain["duration_s"]
     base["simulation"]["warmup_s"] = domain["warmup_s"]
     params = dict(domain["common"])
-    for path, factor in domain["relative"].items():
+    relative = dict(domain["relative"])
+    modes = resolved_value(base, "sensor.path.modes") or []
+    for i in range(len(modes)):
+        for key, factor in domain.get("each_mode", {}).items():
+            relative[f"sensor.path.modes.{i}.{key}"] = factor
+    for path, factor in relative.items():
         value = resolved_value(base, path)
         if not isinstance(value, (int, float)) or value <= 0:
             print(f"  relative spread of {path}: no positive calibrated value, left out")

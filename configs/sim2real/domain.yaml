@@ -48,6 +48,22 @@ relative:
   structure.outer_ring.support.damping_x_n_s_per_m: 2.0
   structure.outer_ring.support.damping_y_n_s_per_m: 2.0
   sensor.noise.accel_rms_m_s2: 3.0
+  # the calibrated rig's housing mounting and noise floor (left out when absent)
+  structure.housing.support.stiffness_x_n_per_m: 1.5
+  structure.housing.support.stiffness_y_n_per_m: 1.5
+  structure.housing.support.damping_x_n_s_per_m: 2.0
+  structure.housing.support.damping_y_n_s_per_m: 2.0
+  sensor.noise_floor.ambient_psd_m2_s4_per_hz: 3.0
+  sensor.noise_floor.white_psd_m2_s4_per_hz: 3.0
+  sensor.noise_floor.pink_psd_at_1khz_m2_s4_per_hz: 3.0
+
+# Each structural mode of the calibrated sensor path (sensor.path.modes.<i>): frequency
+# within +-10 % (a fitted resonance moves with mounting torque and temperature), damping
+# ratio and modal gain within a factor 2 (they are the least certain fitted values).
+each_mode:
+  frequency_hz: 1.1
+  damping_ratio: 2.0
+  gain: 2.0
 
 # Per class: the fault and its ranges. EDM faults of the CWRU rig are 0.18-0.71 mm wide
 # (0.007-0.028 in); the range goes from 0.1 to 0.8 mm. Their depth (0.28 mm and more) is far
@@ -72,8 +88,12 @@ classes:
     params:
       faults.0.width_mm: {dist: loguniform, low: 0.1, high: 0.8}
       faults.0.edge_radius_mm: {dist: loguniform, low: 0.005, high: 0.05}
-      # anywhere on the race: CWRU seeds outer faults at 3, 6 (load zone) and 12 o'clock
-      faults.0.position_deg: {dist: uniform, low: 0, high: 360}
+      # Anywhere on the race (CWRU seeds outer faults at 3, 6 and 12 o'clock), most often
+      # where the balls carry load: centred on the load direction (270 deg, 6 o'clock) with
+      # a 70 deg spread, truncated to the whole race. A defect in the unloaded half meets no
+      # loaded ball and leaves little signature; drawn uniformly, a third of the "outer"
+      # runs would look healthy and teach the model that an outer fault can look healthy.
+      faults.0.position_deg: {dist: normal, mean: 270, std: 70, low: 0, high: 360}
   rolling_element:
     faults: [{kind: local_defect, surface: ball, ball_index: 0, position_deg: 0,
               width_mm: 0.3, edge_radius_mm: 0.02}]
