@@ -34,6 +34,7 @@ import typer
 import yaml
 
 REPO = Path(__file__).resolve().parent.parent
+CALIBRATION_CHECK_S = 1.0  # seconds of healthy rig simulated by `bearing calibrate`
 DOMAIN = REPO / "configs" / "sim2real" / "domain.yaml"
 RIG = REPO / "configs" / "sim2real" / "cwru_rig.yaml"
 
@@ -78,11 +79,17 @@ def healthy_record(files: list[Path], pins: dict | None) -> Path:
     raise SystemExit("no healthy CWRU record in the data folder: nothing to calibrate from")
 
 
-def calibrate(files: list[Path], pins: dict | None, out: Path) -> dict:
+def calibrate(
+    files: list[Path], pins: dict | None, pins_path: Path | None, out: Path, check_s: float
+) -> dict:
     """The calibrated rig scenario (a mapping), from the healthy record only."""
     target = out / "cwru_rig.yaml"
     if has_command("calibrate"):
-        bearing("calibrate", healthy_record(files, pins), "-o", target)
+        extra = ["--pins", pins_path] if pins_path else []
+        priors = REPO / "configs" / "sim2real" / "cwru_rig_priors.yaml"
+        healthy = healthy_record(files, pins)
+        check = ["--simulate-s", check_s]
+        bearing("calibrate", healthy, "-o", target, "--priors", priors, "--force", *check, *extra)
     elif RIG.is_file():
         print(f"no `bearing calibrate`: using {RIG.relative_to(REPO)}")
         target.write_text(RIG.read_text())
@@ -197,6 +204,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--duration-s", type=float, help="override the run (= window) length")
     parser.add_argument("--pins", type=Path, help="extra CWRU pins (excerpts), see bearing import")
     parser.add_argument(
+        "--calibration-check-s", type=float, default=CALIBRATION_CHECK_S,
+        help="seconds of healthy rig `bearing calibrate` simulates to check its fit",
+    )  # fmt: skip
+    parser.add_argument(
         "--no-real", action="store_true",
         help="stop after training (held-out simulated check only; no real fault record read)",
     )  # fmt: skip
@@ -213,7 +224,9 @@ def main(argv: list[str] | None = None) -> int:
     pins = json.loads(args.pins.read_text()) if args.pins else None
     times: dict[str, float] = {}
     started = time.perf_counter()
-    rig = stage("calibrate", times, calibrate, files, pins, args.out)
+    rig = stage(
+        "calibrate", times, calibrate, files, pins, args.pins, args.out, args.calibration_check_s
+    )
     sweeps = class_sweeps(rig, domain)
     datasets = stage("sweep", times, run_sweeps, sweeps, args.out, args.jobs)
     tables = stage("features", times, run_features, datasets, args.jobs)

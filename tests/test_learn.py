@@ -143,6 +143,8 @@ def test_the_chain_end_to_end_on_the_excerpts(tmp_path):
         "2",
         "--duration-s",
         "0.5",
+        "--calibration-check-s",
+        "0.1",
         "-j",
         "1",
     ]

@@ -5,7 +5,7 @@
 # scrambled Sobol design. Every range is what a real rig of this kind varies, so that the
 # classifier cannot lean on any one value of it; none was chosen by looking at real fault
 # recordings (they are test data only).
-runs_per_class: 96
+runs_per_class: 64
 method: sobol
 seed: 2021
 duration_s: 1.0           # = the evaluation window (features of the same length)
@@ -98,7 +98,11 @@ classes:
     faults: [{kind: local_defect, surface: ball, ball_index: 0, position_deg: 0,
               width_mm: 0.3, edge_radius_mm: 0.02}]
     params:
-      faults.0.width_mm: {dist: loguniform, low: 0.1, high: 0.8}
+      # A real ball's spin axis wanders (gyroscopic and friction moments), so its rolling
+      # track crosses the pit at a random offset from the pit's centre: the gap the races
+      # meet is a chord of the pit, from its full diameter down to nothing. The planar model
+      # keeps the defect on the track, so the chord is drawn instead: down to 0.03 mm.
+      faults.0.width_mm: {dist: loguniform, low: 0.03, high: 0.8}
       faults.0.edge_radius_mm: {dist: loguniform, low: 0.005, high: 0.05}
       faults.0.ball_index: {dist: integer, low: 0, high: 8}       # which of the 9 balls
       faults.0.position_deg: {dist: uniform, low: 0, high: 360}    # where on the ball
