@@ -56,11 +56,11 @@ def _dry_run(plan, output: Path | None, n_jobs: int) -> None:
     from joblib import cpu_count
     from rich.table import Table
 
-    from . import store
+    from . import shards, store
 
     stored: dict = {}
     if output is not None and output.exists():
-        stored = store.read_existing(output)
+        stored = shards.read_existing(output)
     console = _console()
     table = Table(title=f"{plan.source}: {len(plan.runs)} run(s)")
     for col in ["#", "run id", *plan.paths, "repeat", "seed", "stored"]:
@@ -119,6 +119,11 @@ def _duration(seconds: float) -> str:
 
 
 def register(app: typer.Typer) -> None:
+    _register_sweep(app)
+    _register_readers(app)
+
+
+def _register_sweep(app: typer.Typer) -> None:
     @app.command()
     def sweep(
         config: Path = typer.Argument(..., help="config YAML: a scenario with a sweep: section"),
@@ -133,8 +138,22 @@ def register(app: typer.Typer) -> None:
         retry_failed: bool = typer.Option(
             False, "--retry-failed", help="recompute runs that failed (diverged) before"
         ),
+        backend: str = typer.Option(
+            "local",
+            "--backend",
+            help="local (joblib processes on this machine) or dask (a Dask cluster:"
+            " --scheduler's, or a local one of -j workers); see docs/cluster.md",
+        ),
         scheduler: str = typer.Option(
-            None, "--scheduler", help="address of a Dask scheduler (needs dask.distributed)"
+            None,
+            "--scheduler",
+            help="address of a Dask scheduler, e.g. tcp://HOST:8786 (implies --backend dask)",
+        ),
+        shard_size: int = typer.Option(
+            None,
+            "--shard-size",
+            help="runs per shard file (data-00000.h5 ...) under a small index at -o;"
+            " 0: one file (default: as the existing dataset, else one file)",
         ),
         progress: bool = typer.Option(
             None,
@@ -163,21 +182,19 @@ def register(app: typer.Typer) -> None:
         if dry_run:
             _dry_run(plan, output, jobs)
             return
-        if scheduler is not None:
-            try:
-                import dask.distributed  # noqa: F401
-            except ImportError:
-                _fail("--scheduler needs dask.distributed: pip install 'bearing[cluster]'")
+        if shard_size is not None and shard_size < 0:
+            _fail(f"--shard-size must be a number of runs >= 1 (or 0: one file), not {shard_size}")
+        workers = _open_backend(backend, scheduler, jobs, len(plan.runs))
         try:
             summary = run_sweep(
                 plan,
                 output,
-                n_jobs=jobs,
                 command=_command(),
                 recompute=recompute,
                 retry_failed=retry_failed,
-                scheduler=scheduler,
                 tty=progress,
+                backend=workers,
+                shard_size=shard_size,
             )
         except store.StoreError as exc:
             _fail(str(exc))
@@ -188,23 +205,42 @@ def register(app: typer.Typer) -> None:
                 err=True,
             )
             raise typer.Exit(130) from None
-        if summary.up_to_date:
-            typer.echo(f"{output}: up to date ({summary.n_runs} runs); nothing recomputed")
-        else:
-            typer.echo(
-                f"wrote {output}: {summary.n_runs} runs ({summary.computed} simulated,"
-                f" {summary.reused} kept"
-                + (f", {summary.removed} removed" if summary.removed else "")
-                + f") in {_duration(summary.wall_time_s)}"
-            )
-        if summary.failed:
-            by_id = {r.run_id: r for r in plan.runs}
-            typer.echo(f"{len(summary.failed)} of {summary.n_runs} run(s) failed:", err=True)
-            for rid, status, error in summary.failed:
-                point = ", ".join(f"{k}={_value(v)}" for k, v in by_id[rid].point.items())
-                typer.echo(f"  {rid} [{status}] {point}: {error}", err=True)
-            raise typer.Exit(1)
+        finally:
+            workers.close()
+        _report(summary, plan, output)
 
+
+def _open_backend(name: str, scheduler: str | None, jobs: int, n_runs: int):
+    """The backend of ``sweep``, checked before any run is scheduled (exit 2 if not usable)."""
+    from .backends import BackendError, open_backend
+
+    try:
+        return open_backend(name, scheduler, jobs, n_runs)
+    except BackendError as exc:
+        _fail(str(exc))
+
+
+def _report(summary, plan, output: Path) -> None:
+    """The closing lines of ``sweep``; exit 1 when some runs failed."""
+    if summary.up_to_date:
+        typer.echo(f"{output}: up to date ({summary.n_runs} runs); nothing recomputed")
+    else:
+        typer.echo(
+            f"wrote {output}: {summary.n_runs} runs ({summary.computed} simulated,"
+            f" {summary.reused} kept"
+            + (f", {summary.removed} removed" if summary.removed else "")
+            + f") in {_duration(summary.wall_time_s)}"
+        )
+    if summary.failed:
+        by_id = {r.run_id: r for r in plan.runs}
+        typer.echo(f"{len(summary.failed)} of {summary.n_runs} run(s) failed:", err=True)
+        for rid, status, error in summary.failed:
+            point = ", ".join(f"{k}={_value(v)}" for k, v in by_id[rid].point.items())
+            typer.echo(f"  {rid} [{status}] {point}: {error}", err=True)
+        raise typer.Exit(1)
+
+
+def _register_readers(app: typer.Typer) -> None:
     @app.command()
     def validate(config: Path = typer.Argument(..., help="scenario or sweep YAML file")):
         """Check a scenario or sweep file without running it (exit 0 valid, 2 invalid)."""

@@ -222,8 +222,6 @@ def plot_run(
 
     ``channel`` defaults to the run's first channel. Raises ``FeatureError`` for bad input.
     """
-    import h5py
-
     from .features.table import (
         DamagedRunError,
         FeatureError,
@@ -259,10 +257,8 @@ def plot_run(
                 " finite (NaN or inf); nothing to plot"
             )
         meta = signals.meta(rid)
-        with h5py.File(path, "r") as f:
-            attrs = f["runs"][rid][channel].attrs
-            unit = str(attrs.get("unit", ""))
-            fs = float(f["runs"][rid].attrs["fs"])
+        unit = str(signals.attrs(rid, channel).get("unit", ""))
+        fs = float(signals.attrs(rid)["fs"])
     finally:
         dataset.close()
     row = dataset.runs.set_index("recording_id").loc[rid]

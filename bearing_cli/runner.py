@@ -1,10 +1,12 @@
-"""Running a sweep: joblib workers, results written as they arrive, resume and update.
+"""Running a sweep: a backend simulates, this process writes results as they arrive.
 
-``run_sweep`` takes the output's lock, reuses every run already stored (in the output or
-in ``<out>.parts/`` left by a killed invocation), sends the others to joblib
-(``return_as="generator_unordered"``: each result is written to its part file as soon as
-it arrives, so the parent never holds more than a few runs), then assembles the dataset
-atomically (see ``store``). Runs that no longer belong to the config are dropped.
+``run_sweep`` takes the output's lock, reuses every run already stored (in the output, in
+``<out>.parts/`` or in orphan shards left by a killed invocation), sends the others to a
+backend (``backends``: joblib's local workers by default, or a Dask cluster) that
+streams their outcomes back, writes each one to its part file as soon as it arrives (the
+parent never holds more than a few runs), then publishes the dataset atomically: one
+file (``store``) or shards and an index (``shards``). Runs that no longer belong to the
+config are dropped.
 
 A run whose simulation diverges (``SimulationError``) or that the model refuses
 (``ScenarioError`` from the quasi-static start) is stored with status ``failed``
@@ -16,19 +18,18 @@ to one plain line per run otherwise (cron logs).
 
 from __future__ import annotations
 
-import os
 import sys
-import threading
 import time
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Protocol
 
 from .sweep import Run, SweepPlan
 
 if TYPE_CHECKING:
     from . import store
+    from .backends import Backend, Task
 
 # Run statuses (the same strings as ``DONE`` ...). This module imports ``store`` (h5py,
 # pandas) only in the parent: workers import it for ``simulate_run`` and need neither.
@@ -43,20 +44,6 @@ class Outcome:
     wall_time_s: float
     result: object | None = None  # SimulationResult when done
     label: dict = field(default_factory=dict)
-
-
-def _watch_parent(parent_pid: int) -> None:
-    """Initializer of the loky workers: exit when the parent ``parent_pid`` dies (after a
-    SIGKILL of the parent, loky workers would otherwise linger for minutes)."""
-    if os.getppid() != parent_pid:
-        os._exit(1)  # the parent died while this worker was starting
-
-    def watch():
-        while os.getppid() == parent_pid:
-            time.sleep(0.5)
-        os._exit(1)
-
-    threading.Thread(target=watch, name="bearing-parent-watchdog", daemon=True).start()
 
 
 def simulate_run(run_id: str, resolved: dict) -> Outcome:
@@ -102,27 +89,6 @@ class SweepSummary:
     @property
     def exit_code(self) -> int:
         return 1 if self.failed else 0
-
-
-def _execute(runs: list[Run], n_jobs: int, scheduler: str | None) -> Iterator[Outcome]:
-    from joblib import Parallel, delayed, parallel_config
-
-    if n_jobs == 1 and scheduler is None:
-        for run in runs:  # in process: no worker start-up, same numbers
-            yield simulate_run(run.run_id, run.resolved)
-        return
-    tasks = (delayed(simulate_run)(r.run_id, r.resolved) for r in runs)
-    if scheduler is not None:
-        from dask.distributed import Client
-
-        with Client(scheduler), parallel_config(backend="dask"):
-            yield from Parallel(return_as="generator_unordered")(tasks)
-        return
-    # every worker watches the parent from its start (see ``_watch_parent``)
-    with parallel_config(backend="loky", initializer=_watch_parent, initargs=(os.getpid(),)):
-        yield from Parallel(
-            n_jobs=n_jobs, return_as="generator_unordered", pre_dispatch="2*n_jobs"
-        )(tasks)
 
 
 class Progress:
@@ -204,6 +170,136 @@ def _log(msg: str) -> None:
     print(msg, flush=True)
 
 
+class Layout(Protocol):
+    """How the runs of a dataset are stored: ``SingleFile`` or ``shards.ShardedOutput``."""
+
+    output: Path
+
+    def clean_temporaries(self) -> None: ...
+    def existing(self) -> dict[str, store.Source]: ...
+    def leftovers(self) -> dict[str, store.Source]: ...
+    def state(self) -> dict | None: ...
+    def matches(self, state: dict) -> bool: ...
+    def add(self, record: store.RunRecord, samples: dict) -> store.Source: ...
+    def publish(self, plan: SweepPlan, sources: dict[str, store.Source], command: str): ...
+
+
+class SingleFile:
+    """The whole dataset in one file (``store``): a part per run, one assembly at the end.
+    Reads either layout, so that a sharded dataset can be turned into one file."""
+
+    def __init__(self, output: Path):
+        self.output = output
+
+    def clean_temporaries(self) -> None:
+        from . import shards
+
+        shards.clean_temporaries(self.output)
+
+    def existing(self) -> dict[str, store.Source]:
+        from . import shards
+
+        return shards.read_existing(self.output)
+
+    def leftovers(self) -> dict[str, store.Source]:
+        from . import shards
+
+        return shards.read_leftovers(self.output)
+
+    def state(self) -> dict | None:
+        from . import shards
+
+        return shards.stored_state(self.output)
+
+    def matches(self, state: dict) -> bool:
+        return state["shard_size"] == 0
+
+    def add(self, record: store.RunRecord, samples: dict) -> store.Source:
+        from . import store
+
+        return store.Source(store.write_part(self.output, record, samples), "run", record)
+
+    def publish(self, plan: SweepPlan, sources: dict[str, store.Source], command: str) -> None:
+        from . import shards, store
+
+        store.assemble(self.output, plan, sources, command)
+        store.remove_parts(self.output)
+        shards.remove_unreferenced(self.output, keep=set())
+
+
+def output_layout(output: Path, shard_size: int | None) -> Layout:
+    """``shard_size``: runs per shard (0: one file; None: the layout already on disk)."""
+    from . import shards
+
+    if shard_size is None:
+        shard_size = shards.read_index(output).shard_size if shards.is_index(output) else 0
+    return shards.ShardedOutput(output, shard_size) if shard_size else SingleFile(output)
+
+
+@dataclass
+class _Work:
+    """What an invocation finds: the runs it keeps and the runs it simulates."""
+
+    sources: dict[str, store.Source]  # run id -> where its stored result is
+    todo: list[Run]
+    failed_before: list[tuple[str, str, str]]
+    removed: int
+    up_to_date: bool
+
+
+def _find_work(plan: SweepPlan, layout: Layout, recompute: bool, retry_failed: bool) -> _Work:
+    """Which runs of ``plan`` are stored (in the output or left by a killed invocation)
+    and may be kept, and which must be simulated (call with the lock held)."""
+    from . import store
+
+    try:
+        existing = {} if recompute else layout.existing()
+    except (OSError, KeyError, ValueError) as exc:
+        raise store.StoreError(
+            f"{layout.output}: cannot read the runs of the existing dataset ({exc}); move it"
+            " away, or rebuild it with --recompute"
+        ) from None
+    leftovers = {} if recompute else layout.leftovers()
+    state = layout.state()
+
+    def reusable(src: store.Source | None) -> bool:
+        if src is None:
+            return False
+        status = src.record.status
+        return status == DONE or (status == FAILED and not retry_failed)
+
+    sources: dict[str, store.Source] = {}
+    todo: list[Run] = []
+    for run in plan.runs:
+        src = existing.get(run.run_id)
+        src = src if reusable(src) else leftovers.get(run.run_id)
+        if reusable(src):
+            sources[run.run_id] = src
+        else:
+            todo.append(run)
+    wanted = set(plan.run_ids)
+    up_to_date = (
+        not todo
+        and state is not None
+        and not leftovers
+        and not recompute
+        and state["config_sha256"] == plan.config_sha256
+        and state["run_ids"] == sorted(wanted)
+        and layout.matches(state)
+    )
+    return _Work(
+        sources=sources,
+        todo=todo,
+        failed_before=[
+            (rid, s.record.status, s.record.error)
+            for rid, s in sources.items()
+            if s.record.status != DONE
+        ],
+        removed=len(set(state["run_ids"]) - wanted) if state else 0,
+        up_to_date=up_to_date,
+    )
+
+
 def run_sweep(
     plan: SweepPlan,
     output: Path,
@@ -214,107 +310,86 @@ def run_sweep(
     scheduler: str | None = None,
     tty: bool | None = None,
     echo: Callable[[str], None] = _log,
+    backend: Backend | None = None,
+    task: Task | None = None,
+    shard_size: int | None = None,
 ) -> SweepSummary:
     """Bring ``output`` up to date with ``plan`` (see the module docstring).
 
+    ``backend`` simulates the runs (default: ``backends.open_backend`` of ``n_jobs`` and
+    ``scheduler``, closed at the end); ``task`` simulates one run in a worker (default
+    ``simulate_run``); ``shard_size`` spreads the runs over shard files (``shards``).
     Raises ``store.LockedError`` if another invocation holds the output.
     """
-    from joblib import cpu_count
-
     from . import store
+    from .backends import open_backend
 
     output = Path(output)
     started = time.perf_counter()
-    if n_jobs is None or n_jobs <= 0:
-        n_jobs = max(1, cpu_count() + 1 + n_jobs) if n_jobs else 1
-    with store.OutputLock(output):
-        store.clean_temporaries(output)
-        try:
-            existing = {} if recompute else store.read_existing(output)
-        except (OSError, KeyError, ValueError) as exc:
-            raise store.StoreError(
-                f"{output}: cannot read the runs of the existing dataset ({exc}); move it"
-                " away, or rebuild it with --recompute"
-            ) from None
-        parts = {} if recompute else store.read_parts(output)
-        state = store.stored_state(output)
-
-        def reusable(src: store.Source | None) -> bool:
-            if src is None:
-                return False
-            status = src.record.status
-            return status == DONE or (status == FAILED and not retry_failed)
-
-        sources: dict[str, store.Source] = {}
-        todo: list[Run] = []
-        for run in plan.runs:
-            src = existing.get(run.run_id)
-            src = src if reusable(src) else parts.get(run.run_id)
-            if reusable(src):
-                sources[run.run_id] = src
-            else:
-                todo.append(run)
-        wanted = set(plan.run_ids)
-        removed = len(set(state["run_ids"]) - wanted) if state else 0
-        failed_before = [
-            (rid, s.record.status, s.record.error)
-            for rid, s in sources.items()
-            if s.record.status != DONE
-        ]
-        up_to_date = (
-            not todo
-            and state is not None
-            and not parts
-            and not recompute
-            and state["config_sha256"] == plan.config_sha256
-            and state["run_ids"] == sorted(wanted)
-        )
-        if up_to_date:
-            return SweepSummary(
+    own_backend = backend is None
+    if own_backend:
+        backend = open_backend("local", scheduler, n_jobs, len(plan.runs))
+    try:
+        with store.OutputLock(output):
+            layout = output_layout(output, shard_size)
+            layout.clean_temporaries()
+            work = _find_work(plan, layout, recompute, retry_failed)
+            summary = SweepSummary(
                 output,
                 len(plan.runs),
-                len(sources),
-                0,
-                failed_before,
-                0,
-                True,
-                time.perf_counter() - started,
+                len(plan.runs) - len(work.todo),
+                len(work.todo),
+                list(work.failed_before),
+                work.removed,
+                work.up_to_date,
+                0.0,
             )
-        echo(
-            f"{plan.source}: {len(plan.runs)} run(s): {len(sources)} stored,"
-            f" {len(todo)} to simulate on {min(n_jobs, max(1, len(todo)))} worker(s)"
-            + (f", {removed} no longer in the config (removed)" if removed else "")
-        )
-        failed = list(failed_before)
-        by_id = {r.run_id: r for r in todo}
-        progress = Progress(len(todo), sum(r.simulated_s for r in todo), tty, echo)
-        try:
-            for outcome in _outcomes(todo, n_jobs, scheduler):
-                run = by_id.pop(outcome.run_id)
-                record, samples = _record(run, outcome)
-                path = store.write_part(output, record, samples)
-                sources[run.run_id] = store.Source(path, "run", record)
-                if outcome.status != DONE:
-                    failed.append((run.run_id, outcome.status, outcome.error))
-                progress.update(run, outcome)
-                del outcome, record, samples
-                if progress.done % 8 == 0:
-                    _trim_heap()
-        finally:
-            progress.close()
-        _trim_heap()
-        store.assemble(output, plan, sources, command)
-        store.remove_parts(output)
-    return SweepSummary(
-        output,
-        len(plan.runs),
-        len(plan.runs) - len(todo),
-        len(todo),
-        failed,
-        removed,
-        False,
-        time.perf_counter() - started,
-    )
+            if not work.up_to_date:
+                removed = f", {work.removed} no longer in the config (removed)"
+                echo(
+                    f"{plan.source}: {len(plan.runs)} run(s): {len(work.sources)} stored,"
+                    f" {len(work.todo)} to simulate on {backend.describe(len(work.todo))}"
+                    + (removed if work.removed else "")
+                )
+                summary.failed += _simulate(
+                    work,
+                    backend,
+                    task or simulate_run,
+                    layout,
+                    Progress(len(work.todo), sum(r.simulated_s for r in work.todo), tty, echo),
+                )
+                layout.publish(plan, work.sources, command)
+    finally:
+        if own_backend:
+            backend.close()
+    summary.wall_time_s = time.perf_counter() - started
+    return summary
+
+
+def _simulate(
+    work: _Work, backend: Backend, task: Task, layout: Layout, progress: Progress
+) -> list[tuple[str, str, str]]:
+    """Simulate ``work.todo`` on ``backend``, storing each outcome as it arrives; returns
+    the runs that did not finish (id, status, error)."""
+    failed = []
+    by_id = {r.run_id: r for r in work.todo}
+    try:
+        for outcome in _outcomes(work.todo, backend, task):
+            run = by_id.pop(outcome.run_id, None)
+            if run is None:  # a duplicate (a retried run that had finished): stored already
+                continue
+            record, samples = _record(run, outcome)
+            work.sources[run.run_id] = layout.add(record, samples)
+            if outcome.status != DONE:
+                failed.append((run.run_id, outcome.status, outcome.error))
+            progress.update(run, outcome)
+            del outcome, record, samples
+            if progress.done % 8 == 0:
+                _trim_heap()
+    finally:
+        progress.close()
+    _trim_heap()
+    return failed
 
 
 def _trim_heap() -> None:
@@ -330,11 +405,11 @@ def _trim_heap() -> None:
         pass
 
 
-def _outcomes(todo: list[Run], n_jobs: int, scheduler: str | None) -> Iterable[Outcome]:
-    """Outcomes of ``todo``; a dead worker turns every unfinished run into an error."""
+def _outcomes(todo: list[Run], backend: Backend, task: Task) -> Iterable[Outcome]:
+    """Outcomes of ``todo``; a backend that breaks turns every unfinished run into an error."""
     pending = {r.run_id: r for r in todo}
     try:
-        for outcome in _execute(todo, min(n_jobs, max(1, len(todo))), scheduler):
+        for outcome in backend.outcomes(todo, task):
             pending.pop(outcome.run_id, None)
             yield outcome
     except Exception as exc:  # noqa: BLE001 - e.g. joblib's TerminatedWorkerError

@@ -688,73 +688,86 @@ def assemble(
     missing = [r.run_id for r in plan.runs if r.run_id not in records]
     if missing:
         raise StoreError(f"internal error: runs without results: {missing[:5]}")
-    runs, signals = build_tables(plan, records)
     tmp = _tmp_name(output)
     try:
-        with h5py.File(tmp, "w"):
-            pass
-        _write_table(tmp, "tables/runs", runs)
-        _write_table(tmp, "tables/signals", signals)
-        n_failed = int((runs["status"] != DONE).sum())
-        provenance = {
-            "format": FORMAT,
-            "format_version": FORMAT_VERSION,
-            "dataset": plan.name,
-            "created_utc": utc_now(),
-            "command": command,
-            "source": plan.source,
-            "config_sha256": plan.config_sha256,
-            "versions": versions(),
-            "n_runs": len(plan.runs),
-            "n_failed": n_failed,
-            "swept": {column_name(p): p for p in plan.paths},
-        }
+        write_header(tmp, plan, records, command)
         with h5py.File(tmp, "a") as f:
-            f.attrs.update(
-                {
-                    "bearing_format": FORMAT,
-                    "bearing_format_version": FORMAT_VERSION,
-                    "dataset": plan.name,
-                    "created_utc": provenance["created_utc"],
-                    "command": command,
-                    "bearing_version": provenance["versions"]["bearing"],
-                    "config_sha256": plan.config_sha256,
-                    "n_runs": len(plan.runs),
-                    "n_done": len(plan.runs) - n_failed,
-                    "n_failed": n_failed,
-                    "swept_paths": json.dumps(list(plan.paths)),
-                }
-            )
-            _text(f, "config.yaml", plan.text)
-            _text(f, "provenance.json", json.dumps(provenance, indent=1, sort_keys=True))
             group = f.create_group("runs")
             for rid, (rec, samples) in fresh.items():
                 _write_run(group.create_group(rid), rec, samples)
-        by_file: dict[Path, list[str]] = {}
-        for rid, src in sources.items():
-            by_file.setdefault(src.path, []).append(rid)
-        # copies in batches, reopening the new file: HDF5's metadata cache of a file open
-        # for writing grows with every object copied into it (0.1 MB per run)
-        batch: list[tuple[Path, list[str]]] = []
-        for path, rids in by_file.items():
-            for k in range(0, len(rids), COPY_BATCH):
-                batch.append((path, rids[k : k + COPY_BATCH]))
-        pending = list(batch)
-        while pending:
-            count = 0
-            with h5py.File(tmp, "a") as f:
-                group = f["runs"]
-                while pending and count < COPY_BATCH:
-                    path, rids = pending.pop(0)
-                    with h5py.File(path, "r") as src_file:
-                        for rid in rids:
-                            src_file.copy(src_file[sources[rid].group], group, name=rid)
-                    count += len(rids)
+        copy_runs(tmp, sources)
         publish(tmp, output)
     except BaseException:
         with contextlib.suppress(OSError):
             tmp.unlink()
         raise
+
+
+def write_header(path: Path, plan, records: dict[str, RunRecord], command: str) -> dict:
+    """Create ``path`` with everything of a dataset but the runs: the tables, the root
+    attributes, the config and the provenance (returned)."""
+    runs, signals = build_tables(plan, records)
+    with h5py.File(path, "w"):
+        pass
+    _write_table(path, "tables/runs", runs)
+    _write_table(path, "tables/signals", signals)
+    n_failed = int((runs["status"] != DONE).sum())
+    provenance = {
+        "format": FORMAT,
+        "format_version": FORMAT_VERSION,
+        "dataset": plan.name,
+        "created_utc": utc_now(),
+        "command": command,
+        "source": plan.source,
+        "config_sha256": plan.config_sha256,
+        "versions": versions(),
+        "n_runs": len(plan.runs),
+        "n_failed": n_failed,
+        "swept": {column_name(p): p for p in plan.paths},
+    }
+    with h5py.File(path, "a") as f:
+        f.attrs.update(
+            {
+                "bearing_format": FORMAT,
+                "bearing_format_version": FORMAT_VERSION,
+                "dataset": plan.name,
+                "created_utc": provenance["created_utc"],
+                "command": command,
+                "bearing_version": provenance["versions"]["bearing"],
+                "config_sha256": plan.config_sha256,
+                "n_runs": len(plan.runs),
+                "n_done": len(plan.runs) - n_failed,
+                "n_failed": n_failed,
+                "swept_paths": json.dumps(list(plan.paths)),
+            }
+        )
+        _text(f, "config.yaml", plan.text)
+        _text(f, "provenance.json", json.dumps(provenance, indent=1, sort_keys=True))
+    return provenance
+
+
+def copy_runs(path: Path, sources: dict[str, Source]) -> None:
+    """Copy the runs of ``sources`` chunk for chunk into the ``runs`` group of ``path``."""
+    by_file: dict[Path, list[str]] = {}
+    for rid, src in sources.items():
+        by_file.setdefault(src.path, []).append(rid)
+    # copies in batches, reopening the new file: HDF5's metadata cache of a file open
+    # for writing grows with every object copied into it (0.1 MB per run)
+    pending: list[tuple[Path, list[str]]] = []
+    for src_path, rids in by_file.items():
+        for k in range(0, len(rids), COPY_BATCH):
+            pending.append((src_path, rids[k : k + COPY_BATCH]))
+    pending.reverse()
+    while pending:
+        count = 0
+        with h5py.File(path, "a") as f:
+            group = f.require_group("runs")
+            while pending and count < COPY_BATCH:
+                src_path, rids = pending.pop()
+                with h5py.File(src_path, "r") as src_file:
+                    for rid in rids:
+                        src_file.copy(src_file[sources[rid].group], group, name=rid)
+                count += len(rids)
 
 
 def remove_parts(output: Path) -> None:
@@ -809,16 +822,32 @@ class Signals:
             self._pid = os.getpid()
         return self._file
 
+    def location(self, run_id: str) -> tuple[Path, str]:
+        """The file holding a run and the run's group in it."""
+        return self.path, f"runs/{run_id}"
+
+    def _group(self, run_id: str) -> h5py.Group:
+        return self._h5()["runs"][run_id]
+
+    def missing(self, run_ids: list[str]) -> list[str]:
+        """Runs of ``run_ids`` whose group or a channel of theirs is missing."""
+        return missing_runs(self.path, run_ids)
+
+    def attrs(self, run_id: str, channel: str | None = None) -> dict[str, Any]:
+        """Attributes of a run's group (or of one of its channels)."""
+        group = self._group(run_id)
+        return dict((group if channel is None else group[channel]).attrs)
+
     def __getitem__(self, key):
         if isinstance(key, tuple):
             run_id, channel = key
-            return self._h5()["runs"][run_id][channel][()]
-        group = self._h5()["runs"][key]
+            return self._group(run_id)[channel][()]
+        group = self._group(key)
         names = [c[0] for c in json.loads(group.attrs["channels"])]
         return {name: group[name][()] for name in names}
 
     def channels(self, run_id: str) -> list[str]:
-        return [c[0] for c in json.loads(self._h5()["runs"][run_id].attrs["channels"])]
+        return [c[0] for c in json.loads(self._group(run_id).attrs["channels"])]
 
     def keys(self) -> list[str]:
         """Ids of the runs that have samples."""
@@ -844,7 +873,7 @@ class Signals:
 
     def meta(self, run_id: str) -> dict[str, Any]:
         """Stored metadata of a run: parameters, diagnostics, scenario_yaml, label."""
-        g = self._h5()["runs"][run_id]
+        g = self._group(run_id)
         return {
             "parameters": json.loads(g["meta/parameters.json"].asstr()[()]),
             "diagnostics": json.loads(g["meta/diagnostics.json"].asstr()[()]),
@@ -912,15 +941,16 @@ def open_dataset(path: str | Path) -> Dataset:
         done = runs.loc[runs["status"] == DONE, "recording_id"].tolist()
     except Exception as exc:  # noqa: BLE001 - PyTables and pandas raise many types
         raise DamagedError(f"{path}: is damaged: cannot read its tables ({exc})") from None
-    lost = missing_runs(path, done)
+    from .shards import signals_of  # a sharded dataset's samples are in its shard files
+
+    signals = signals_of(path, table, done)
+    lost = signals.missing(done)
     if lost:
         raise DamagedError(
             f"{path}: is damaged: {len(lost)} of its {len(done)} finished run(s) have no"
             f" samples in /runs (first: {lost[0]})"
         )
-    return Dataset(
-        runs=runs, signals=Signals(path, table, done), provenance=provenance, config=config
-    )
+    return Dataset(runs=runs, signals=signals, provenance=provenance, config=config)
 
 
 load = open_dataset

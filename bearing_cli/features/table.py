@@ -141,6 +141,7 @@ def run_features(
     orders: dict[str, float],
     config: FeatureConfig,
     tune: bool = False,
+    group_path: str | None = None,
 ) -> tuple[str, str, dict, str]:
     """Features of every channel of one run, read from ``path`` opened read-only.
 
@@ -148,14 +149,16 @@ def run_features(
     Channels that are not 1-D or not in ``config.channels`` (when given) are skipped.
     ``problem`` is empty for a sound run; a channel with samples that are not finite (NaN,
     inf) or that cannot be read (a damaged chunk) has no features and is named there.
-    ``tune``: call ``tune_malloc`` first (done in worker processes).
+    ``tune``: call ``tune_malloc`` first (done in worker processes). ``group_path``: the
+    run's group in ``path`` (default ``runs/<recording_id>``; ``Signals.location``
+    gives both for a sharded dataset).
     """
     if tune:
         tune_malloc()
     out: dict[str, float] = {}
     problems: list[str] = []
     with h5py.File(path, "r") as f:
-        group = f["runs"][recording_id]
+        group = f[group_path or f"runs/{recording_id}"]
         fp = fingerprint(group.attrs)
         fs = float(group.attrs["fs"])
         parameters = None
@@ -312,9 +315,9 @@ def extract_dataset(
     config = config or FeatureConfig()
     path = Path(path)
     dataset = open_checked(path)
-    dataset.close()
     runs = dataset.runs
     check_channels(config, dataset.signals.table)
+    signals = dataset.signals  # where each run is (its shard, for a sharded dataset)
     done_fs = runs.loc[runs["status"] == store.DONE, "fs"].astype(float)
     if config.band_hz is not None and len(done_fs) and config.band_hz[0] >= done_fs.min() / 2:
         raise FeatureError(
@@ -325,8 +328,8 @@ def extract_dataset(
         if save:
             _lock(stack, path)
         done = runs[runs["status"] == store.DONE]
-        with h5py.File(path, "r") as f:
-            current_fp = {rid: fingerprint(f["runs"][rid].attrs) for rid in done["recording_id"]}
+        current_fp = {rid: fingerprint(signals.attrs(rid)) for rid in done["recording_id"]}
+        signals.close()
         stored = None if recompute else read_feature_group(path)
         reuse: list[str] = []
         if (
@@ -345,12 +348,13 @@ def extract_dataset(
         workers = n_workers != 1  # joblib runs n_jobs=1 in this process: leave it alone
         tasks = [
             delayed(run_features)(
-                str(path),
+                str(signals.location(row["recording_id"])[0]),
                 row["recording_id"],
                 float(row["speed_rpm"]),
                 _orders(row),
                 config,
                 workers,
+                signals.location(row["recording_id"])[1],
             )
             for _, row in todo.iterrows()
         ]
