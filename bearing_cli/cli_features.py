@@ -33,6 +33,27 @@ def _band(text: str, option: str) -> tuple[float, float]:
     return band
 
 
+def _feature_config(orders, derivatives, bands, band, channels, slip, nlevel):
+    """The ``FeatureConfig`` of the command's options (exit 2 when one is refused)."""
+    from .features import FeatureConfig
+
+    kwargs = {}
+    if orders is not None:
+        kwargs["orders"] = _floats(orders, "--orders")
+    if derivatives is not None:
+        kwargs["derivatives"] = _floats(derivatives, "--derivatives")
+    if bands:
+        kwargs["bands_hz"] = tuple(_band(b, "--bands") for b in bands)
+    if band is not None:
+        kwargs["band_hz"] = _band(band, "--band")
+    if channels:
+        kwargs["channels"] = tuple(channels)
+    try:
+        return FeatureConfig(slip=slip, nlevel=nlevel, **kwargs)
+    except ValueError as exc:
+        _fail(str(exc))
+
+
 def _fail(message: str) -> None:
     from .cli import fail
 
@@ -98,18 +119,12 @@ def features(
     recompute: bool = typer.Option(False, "--recompute", help="ignore stored features"),
 ):
     """Features of every run and channel of a dataset, as a training table."""
-    from .features import FeatureConfig
     from .features.table import (
         TABLE_SUFFIXES,
         FeatureError,
-        check_output,
-        check_rank_options,
-        extract_dataset,
-        open_checked,
         rank_features,
         read_table,
         tune_malloc,
-        write_table,
     )
     from .store import LockedError
 
@@ -128,49 +143,10 @@ def features(
             table = read_table(data)
             source = f"{data}"
         else:
-            kwargs = {}
-            if orders is not None:
-                kwargs["orders"] = _floats(orders, "--orders")
-            if derivatives is not None:
-                kwargs["derivatives"] = _floats(derivatives, "--derivatives")
-            if bands:
-                kwargs["bands_hz"] = tuple(_band(b, "--bands") for b in bands)
-            if band is not None:
-                kwargs["band_hz"] = _band(band, "--band")
-            if channels:
-                kwargs["channels"] = tuple(channels)
-            try:
-                config = FeatureConfig(slip=slip, nlevel=nlevel, **kwargs)
-            except ValueError as exc:
-                _fail(str(exc))
-            if output is None:
-                output = data.with_name(data.stem + ".features.parquet")
-            check_output(output)
-            if rank:  # before anything is computed or written
-                dataset = open_checked(data)
-                dataset.close()
-                done = dataset.runs[dataset.runs["status"] == "done"]
-                check_rank_options(done, label, by)
-            result = extract_dataset(
-                data,
-                config,
-                n_jobs=jobs,
-                save=not no_store,
-                recompute=recompute,
-                progress=_progress(),
+            config = _feature_config(orders, derivatives, bands, band, channels, slip, nlevel)
+            table, source, damaged = _compute(
+                data, output, config, jobs, not no_store, recompute, (label, by) if rank else None
             )
-            table = result.table
-            if not len(table):
-                _fail(f"{data}: no finished run to compute features of")
-            write_table(table, output, config)
-            stored = f"; stored in {data}:/features" if result.stored else ""
-            typer.echo(
-                f"wrote {output}: {len(table)} run(s) x {len(result.feature_columns)}"
-                f" feature column(s) over {result.n_channels} channel(s); {result.n_computed}"
-                f" computed, {result.n_reused} current{stored} ({result.wall_time_s:.1f} s)"
-            )
-            source = f"{output}"
-            damaged = result.damaged
         if rank:
             ranked = rank_features(table, label=label, by=by)
             shown = ranked if top <= 0 else ranked.head(top)
@@ -181,6 +157,47 @@ def features(
         _fail(str(exc))
     if damaged:
         _report_damaged(data, damaged)
+
+
+def _compute(data: Path, output: Path | None, config, jobs, save, recompute, rank):
+    """Compute (or reuse) the features of the dataset ``data``, write the table and say
+    so: ``(table, where it was written, damaged runs)``. ``rank``: ``(label, by)`` to check
+    before anything is computed, or None."""
+    from .features.table import (
+        check_output,
+        check_rank_options,
+        extract_dataset,
+        open_checked,
+        write_table,
+    )
+
+    if output is None:
+        output = data.with_name(data.stem + ".features.parquet")
+    check_output(output)
+    if rank is not None:  # before anything is computed or written
+        dataset = open_checked(data)
+        dataset.close()
+        done = dataset.runs[dataset.runs["status"] == "done"]
+        check_rank_options(done, *rank)
+    result = extract_dataset(
+        data,
+        config,
+        n_jobs=jobs,
+        save=save,
+        recompute=recompute,
+        progress=_progress(),
+    )
+    table = result.table
+    if not len(table):
+        _fail(f"{data}: no finished run to compute features of")
+    write_table(table, output, config)
+    stored = f"; stored in {data}:/features" if result.stored else ""
+    typer.echo(
+        f"wrote {output}: {len(table)} run(s) x {len(result.feature_columns)}"
+        f" feature column(s) over {result.n_channels} channel(s); {result.n_computed}"
+        f" computed, {result.n_reused} current{stored} ({result.wall_time_s:.1f} s)"
+    )
+    return table, f"{output}", result.damaged
 
 
 def _report_damaged(data: Path, damaged: dict[str, str]) -> None:

@@ -57,6 +57,9 @@ from pydantic import (
     model_validator,
 )
 
+# canonical JSON, seeds and ids live in ``identity``; their names stay importable here
+from .identity import PointJson, canonical_json, derive_seed, run_id_of  # noqa: F401
+from .identity import sha256_hex as sha256_hex
 from .limits import MAX_RUNS
 from .sampling import DISTRIBUTIONS, SampleSpec, dist_error_hint
 from .scenario import Scenario, ScenarioError, format_validation_error, read_yaml
@@ -163,33 +166,6 @@ class SweepSpec(_Model):
                 "zip: give a list of groups, each a mapping of scenario path -> value list"
             )
         return [{k: _axis(f"zip.{i}.{k}", v) for k, v in g.items()} for i, g in enumerate(value)]
-
-
-# --- canonical form and hashing ------------------------------------------------------
-def canonical_json(obj: Any) -> str:
-    """Sorted keys, no spaces, shortest float repr: the same text in any process."""
-    return json.dumps(
-        obj, sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=False
-    )
-
-
-def sha256_hex(obj: Any) -> str:
-    return hashlib.sha256(canonical_json(obj).encode()).hexdigest()
-
-
-def derive_seed(resolved: dict, repeat: int) -> int:
-    """Seed of a run from the run itself (see the module docstring)."""
-    scenario = {k: v for k, v in resolved.items() if k not in ("seed", "name")}
-    digest = hashlib.sha256(
-        canonical_json(
-            {"base_seed": resolved.get("seed", 0), "repeat": repeat, "scenario": scenario}
-        ).encode()
-    ).digest()
-    return int.from_bytes(digest[:8], "big") >> 1
-
-
-def run_id_of(resolved: dict) -> str:
-    return sha256_hex(resolved)[:16]
 
 
 # --- paths ---------------------------------------------------------------------------
@@ -440,7 +416,7 @@ def expand(data: Any, text: str, source: str) -> SweepPlan:
                 errors.append(error)
             index += repeats
             continue
-        point_json = _PointJson(resolved)
+        point_json = PointJson(resolved)
         for r in range(repeats):
             seed = point_json.seed(r)
             run_dict = {**resolved, "seed": seed}  # sections shared: read-only
@@ -550,34 +526,6 @@ def _copy_along(data: dict, path: str) -> None:
             return
         node[part] = child = copy.copy(child)
         node = child
-
-
-class _PointJson:
-    """Canonical JSON of a resolved run, section by section, so that the seeds and ids of
-    its repeats cost one serialisation: ``canonical_json`` of a dict is
-    ``{"key":value,...}`` in sorted key order, so the pieces join to the same text."""
-
-    def __init__(self, resolved: dict):
-        self._parts = {k: canonical_json(v) for k, v in resolved.items() if k != "seed"}
-        scenario = ",".join(
-            f"{canonical_json(k)}:{v}" for k, v in sorted(self._parts.items()) if k != "name"
-        )
-        self._scenario = "{" + scenario + "}"
-        self._base_seed = resolved.get("seed", 0)
-
-    def seed(self, repeat: int) -> int:
-        """``derive_seed(resolved, repeat)``."""
-        text = (
-            f'{{"base_seed":{canonical_json(self._base_seed)},"repeat":{repeat},'
-            f'"scenario":{self._scenario}}}'
-        )
-        return int.from_bytes(hashlib.sha256(text.encode()).digest()[:8], "big") >> 1
-
-    def run_id(self, seed: int) -> str:
-        """``run_id_of({**resolved, "seed": seed})``."""
-        parts = {**self._parts, "seed": canonical_json(seed)}
-        text = "{" + ",".join(f"{canonical_json(k)}:{v}" for k, v in sorted(parts.items())) + "}"
-        return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 class _OneError:
