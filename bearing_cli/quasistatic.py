@@ -106,9 +106,10 @@ def _ring_residual(u_um, p: StaticProblem):
     return np.concatenate([f_inner, f_outer])
 
 
-def _initial_guess_um(p: StaticProblem) -> np.ndarray:
-    """Outer ring on its housing under the whole load; inner ring displaced by the radial
-    play plus a Stribeck estimate of the Hertz deflection (Q_max ~ 5 F / Z)."""
+def _initial_guess_um(p: StaticProblem, take_up: float = 0.5, seat_m: float = 0.0) -> np.ndarray:
+    """Outer ring on its housing under the whole load; inner ring displaced by ``take_up``
+    of the radial play (plus ``seat_m``) and a Stribeck estimate of the Hertz deflection
+    (Q_max ~ 5 F / Z)."""
     total = p.inner_force_n + p.outer_force_n
     k_h = p.outer_support_n_per_m
     outer = np.divide(total, k_h, out=np.zeros(2), where=k_h > 0)
@@ -118,7 +119,11 @@ def _initial_guess_um(p: StaticProblem) -> np.ndarray:
     z = len(p.ball_angles_rad)
     k_n = (p.inner_hertz_n_m15 ** (-2 / 3) + p.outer_hertz_n_m15 ** (-2 / 3)) ** -1.5
     play = 0.5 * (p.outer_race_radius_m - p.inner_race_radius_m - 2 * p.ball_radius_m) * 2
-    shift = 0.5 * play + (5.0 * force / (z * k_n)) ** (2 / 3)
+    shift = take_up * play + (5.0 * force / (z * k_n)) ** (2 / 3)
+    if seat_m:  # across the play to the nearest ball (it may straddle the load line)
+        psi = np.asarray(p.ball_angles_rad, dtype=float)
+        toward = np.cos(psi) * p.inner_force_n[0] / force + np.sin(psi) * p.inner_force_n[1] / force
+        shift += (take_up * play + seat_m) * (1.0 / float(toward.max()) - 1.0) + seat_m
     inner = outer + shift * p.inner_force_n / force
     return np.concatenate([inner, outer]) * 1e6
 
@@ -155,7 +160,8 @@ def solve_static(p: StaticProblem) -> StaticSolution:
     All of it at once by Levenberg-Marquardt, from the rings' estimate with every ball on
     the outer race under its centrifugal force; should that not converge, first the rings'
     balance with each ball's own balance nested inside (robust from any start), then all
-    of it at once from there."""
+    of it at once from there; and should a light load leave the inner ring floating clear
+    of the balls, all of it at once with the inner ring started across the whole play."""
     scale = 1.0 + float(np.abs(p.inner_force_n).sum() + np.abs(p.outer_force_n).sum())
     psi = np.asarray(p.ball_angles_rad, dtype=float)
     e = np.stack([np.cos(psi), np.sin(psi)], axis=1)
@@ -180,6 +186,24 @@ def solve_static(p: StaticProblem) -> StaticSolution:
         u0 = np.concatenate([rough.x, (radii - r_mid) * 1e6])
         sol = _joint_solve(p, u0, e, push, r_mid, scale)
         residual = float(np.max(np.abs(_joint_residual(sol.x, p, e, push, r_mid))))
+    force = np.asarray(p.inner_force_n, dtype=float)
+    across = np.array([-force[1], force[0]]) / max(float(np.hypot(*force)), 1e-300)
+    for extra_m, side_m in ((1e-6, 0.0), (3e-6, 0.0), (1e-6, 1e-6), (1e-6, -1e-6)):
+        if residual <= 1e-6 * scale:
+            break
+        # a light load (gravity alone, a few newtons): from half the play the inner ring
+        # floats clear of every ball, where the residual does not depend on it; start it
+        # across the whole play and the balls' centrifugal seat, and ``extra_m`` further so
+        # that the balls beside the nearest one touch it too (a ring resting on a single
+        # ball has no stiffness across the load)
+        rings = _initial_guess_um(p, take_up=1.0, seat_m=float(seat.max()) + extra_m)
+        rings[:2] += across * side_m * 1e6  # or beside the load line, onto two balls
+        on_outer = p.outer_race_radius_m - p.ball_radius_m + seat + e @ (rings[2:] * 1e-6)
+        u0 = np.concatenate([rings, (on_outer - r_mid) * 1e6])
+        retry = _joint_solve(p, u0, e, push, r_mid, scale)
+        retry_residual = float(np.max(np.abs(_joint_residual(retry.x, p, e, push, r_mid))))
+        if retry_residual < residual:
+            sol, residual = retry, retry_residual
     inner_xy = sol.x[:2] * 1e-6
     outer_xy = sol.x[2:4] * 1e-6
     balls = (r_mid + sol.x[4:] * 1e-6)[:, None] * e
