@@ -384,3 +384,31 @@ def test_gravity_sags_the_housing_by_the_whole_weight():
     )
     assert -sag[False] == pytest.approx(100.0 / 5.7e7, rel=1e-3)
     assert sag[False] - sag[True] == pytest.approx(weight / 5.7e7, rel=0.05)
+
+
+@pytest.mark.parametrize(
+    "operating",
+    [
+        {"radial_load_n": 0.0, "gravity": {"enabled": True}},
+        {"radial_load_n": 3.0},
+        {"radial_load_n": 0.0, "unbalance_n": 10.0, "gravity": {"enabled": True}},
+    ],
+)
+def test_light_loads_have_a_static_start(operating):
+    """Gravity alone (0.125 N on the inner ring), 3 N, or 10 N of unbalance: the inner ring
+    must cross the whole radial play (5 um) to reach the balls, which sit on the outer
+    race under their centrifugal force. The start is a static equilibrium: the balls'
+    inner contacts carry the inner ring's load to 1e-9 N (it once floated clear of every
+    ball: no equilibrium was found below ~25 N)."""
+    model = build_model(make_scenario(operating=operating))
+    s, p = model.static, model.params
+    load = np.array([p.load_x_n, p.load_y_n])
+    load += p.unbalance_n * np.array(
+        [math.cos(p.unbalance_phase_rad), math.sin(p.unbalance_phase_rad)]
+    )
+    load += p.mass[0] * np.array([p.gravity_x_m_s2, p.gravity_y_m_s2])
+    normals = s.ball_xy_m - s.inner_xy_m
+    normals /= np.linalg.norm(normals, axis=1)[:, None]
+    carried = (s.inner_contact_n[:, None] * normals).sum(axis=0)
+    assert s.inner_contact_n.max() > 0
+    np.testing.assert_allclose(carried, load, rtol=0, atol=1e-9)
