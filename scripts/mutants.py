@@ -218,7 +218,7 @@ MUTANTS: tuple[Mutant, ...] = (
         SIM,
         "        y0[layout.vel(b, 0)] = -cage_w * y\n        y0[layout.vel(b, 1)] = cage_w * x\n",
         "        y0[layout.vel(b, 0)] = cage_w * y\n        y0[layout.vel(b, 1)] = -cage_w * x\n",
-        ("tests/test_dynamics.py::test_unloaded_balls_carry_their_centrifugal_force",),
+        (f"{FT}::test_start_is_on_the_kinematic_orbit",),
     ),
     # --- the static start ----------------------------------------------------------------
     Mutant(

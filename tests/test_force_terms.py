@@ -412,3 +412,23 @@ def test_light_loads_have_a_static_start(operating):
     carried = (s.inner_contact_n[:, None] * normals).sum(axis=0)
     assert s.inner_contact_n.max() > 0
     np.testing.assert_allclose(carried, load, rtol=0, atol=1e-9)
+
+
+def test_start_is_on_the_kinematic_orbit(model):
+    """The balls start rolling without slip with the cage: the cage at the kinematic FTF
+    (216.46 Hz at 530 Hz), each ball moving forwards (the shaft's sense) at ``omega_c r``
+    along its orbit and spinning at ``-omega_c r / r_b`` (against the orbit, O7); the
+    inner ring at the shaft speed. To rounding: the start is arithmetic."""
+    lay = model.layout
+    y0 = model.y0
+    w_c = y0[lay.vel(CAGE, 2)]
+    assert w_c / (2 * np.pi) == pytest.approx(216.4591, rel=1e-6)
+    assert y0[lay.vel(INNER_RING, 2)] == pytest.approx(2 * np.pi * 530.0, rel=1e-12)
+    rb = model.geometry.ball_radius_m
+    for j in range(lay.n_balls):
+        b = FIRST_BALL_BODY + j
+        x, yy = y0[lay.pos(b, 0)], y0[lay.pos(b, 1)]
+        v = np.array([y0[lay.vel(b, 0)], y0[lay.vel(b, 1)]])
+        r = math.hypot(x, yy)
+        np.testing.assert_allclose(v, w_c * np.array([-yy, x]), rtol=1e-12)
+        assert y0[lay.vel(b, 2)] == pytest.approx(-w_c * r / rb, rel=1e-12)
