@@ -415,14 +415,18 @@ def test_light_loads_have_a_static_start(operating):
 
 
 def test_start_is_on_the_kinematic_orbit(model):
-    """The balls start rolling without slip with the cage: the cage at the kinematic FTF
-    (216.46 Hz at 530 Hz), each ball moving forwards (the shaft's sense) at ``omega_c r``
-    along its orbit and spinning at ``-omega_c r / r_b`` (against the orbit, O7); the
-    inner ring at the shaft speed. To rounding: the start is arithmetic."""
-    lay = model.layout
+    """The balls start rolling without slip with the cage: the cage at
+    ``omega_s r_i / (r_i + r_o)`` on the races' own radii (216.41 Hz at 530 Hz; the
+    catalogue FTF 216.46 Hz uses dm and Dw, which the 5 um play shifts by 2.4e-4), each
+    ball moving forwards (the shaft's sense) at ``omega_c r`` along its orbit and spinning
+    at ``-omega_c r / r_b`` (against the orbit, O7); the inner ring at the shaft speed. To
+    rounding: the start is arithmetic."""
+    lay, g = model.layout, model.geometry
     y0 = model.y0
     w_c = y0[lay.vel(CAGE, 2)]
-    assert w_c / (2 * np.pi) == pytest.approx(216.4591, rel=1e-6)
+    ri, ro = g.inner_race_radius_m, g.outer_race_radius_m
+    assert w_c == pytest.approx(2 * np.pi * 530.0 * ri / (ri + ro), rel=1e-12)
+    assert w_c / (2 * np.pi) == pytest.approx(216.4591, rel=5e-4)
     assert y0[lay.vel(INNER_RING, 2)] == pytest.approx(2 * np.pi * 530.0, rel=1e-12)
     rb = model.geometry.ball_radius_m
     for j in range(lay.n_balls):
