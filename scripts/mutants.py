@@ -255,7 +255,7 @@ MUTANTS: tuple[Mutant, ...] = (
         INTEG,
         "        if en <= 1.0:\n",
         "        if en <= 1e3:\n",
-        ("tests/test_integrator.py::test_agrees_with_solve_ivp",),
+        (f"{FT}::test_the_integrator_resolves_an_impact",),
     ),
     Mutant(
         "integrator.controller_exponent",
@@ -265,18 +265,18 @@ MUTANTS: tuple[Mutant, ...] = (
         ("tests/test_integrator.py",),
     ),
     Mutant(
-        "integrator.dense_output_coefficient",
+        "integrator.dense_output_last_stage_term",
         INTEG,
-        "[0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],",
-        "[0.0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380424],",
-        ("tests/test_integrator.py::test_agrees_with_solve_ivp",),
+        "w7 = P[5, 1] * q2 + P[5, 2] * q3 + P[5, 3] * q4",
+        "w7 = P[5, 1] * q2 + P[5, 2] * q3",
+        ("tests/test_integrator.py::test_dense_output_follows_a_damped_oscillator_between_steps",),
     ),
     Mutant(
         "integrator.dense_output_time",
         INTEG,
         "theta = min(1.0, (t_rec - t) / h)",
         "theta = min(1.0, (t_rec - t) / h + 0.05)",
-        ("tests/test_integrator.py::test_agrees_with_solve_ivp",),
+        ("tests/test_integrator.py::test_dense_output_follows_a_damped_oscillator_between_steps",),
     ),
     # --- fault geometry -------------------------------------------------------------------
     Mutant(

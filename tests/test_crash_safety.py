@@ -69,8 +69,9 @@ def journal(monkeypatch):
 
 
 def test_every_part_the_dataset_and_their_directories_are_fsynced(tmp_path, journal):
-    """For each of the 3 parts and for the assembled file: ``fsync(tmp)`` before
-    ``replace(tmp, final)``, then ``fsync`` of the final file's directory after it."""
+    """For each of the 3 parts and for the assembled file: written under a temporary name,
+    ``fsync(tmp)`` before ``replace(tmp, final)``, then ``fsync`` of the final file's
+    directory after it; the output is renamed last."""
     plan = _plan()
     out = tmp_path / "out.h5"
     _sweep(plan, out)
@@ -83,6 +84,7 @@ def test_every_part_the_dataset_and_their_directories_are_fsynced(tmp_path, jour
     expected = [f"{parts}/{rid}.h5" for rid in plan.run_ids] + [str(out.resolve())]
     assert sorted(finals) == sorted(expected)
     for _, tmp, final in renames:
+        assert tmp != final, f"{final} written in place, not under a temporary name"
         at = journal.index(("replace", tmp, final))
         assert ("fsync", tmp) in journal[:at], f"{tmp} renamed before it was fsynced"
         directory = os.path.dirname(final)

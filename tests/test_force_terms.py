@@ -436,3 +436,37 @@ def test_start_is_on_the_kinematic_orbit(model):
         r = math.hypot(x, yy)
         np.testing.assert_allclose(v, w_c * np.array([-yy, x]), rtol=1e-12)
         assert y0[lay.vel(b, 2)] == pytest.approx(-w_c * r / rb, rel=1e-12)
+
+
+def test_the_integrator_resolves_an_impact(model):
+    """The same ball thrown at the outer race at 2 m/s, integrated by the model's own
+    Dormand-Prince integrator (step control and dense output) at rtol 1e-7: between the
+    rebound and the next impact its radial speed is Hunt and Crossley's e = 0.78854 of the
+    impact speed within 5e-5 (the step control has to shrink the step into the ~10 us
+    contact and accept only steps that pass the error test; measured errors: 6.4e-5 at
+    rtol 1e-6, 4.5e-6 at 1e-7, 9e-7 at 1e-9, so 5e-5 is ten times the error at 1e-7)."""
+    from dataclasses import replace
+
+    from bearing_cli.channels import STATE
+    from bearing_cli.simulation import integrate_model
+
+    lay = model.layout
+    fixed = np.array(model.params.inv_mass)
+    fixed[:9] = 0.0
+    p = _quiet(model)._replace(inv_mass=fixed, traction_coefficient=0.0)
+    y0, e = _press(model, "outer", -1e-6, rate=2.0)
+    m = replace(model, params=p, y0=y0)
+    m.scenario.simulation.rtol = 1e-7
+    b = FIRST_BALL_BODY
+    idx = np.array([lay.pos(b, 0), lay.pos(b, 1), lay.vel(b, 0), lay.vel(b, 1)])
+    n = 400
+    raw = integrate_model(m, 4e-5, 0.0, 1e-7, n, np.full(4, STATE), idx)
+    assert raw.status == 0
+    seat = model.geometry.outer_race_radius_m - model.geometry.ball_radius_m
+    pos = raw.values[:, :2] @ e - seat
+    vel = raw.values[:, 2:] @ e
+    free = np.flatnonzero((pos < -0.3e-6) & (vel < 0))
+    assert free.size > 20  # it came back and flew free for > 2 us
+    rebound = -np.median(vel[free[:20]])
+    print(f"e = {rebound / 2.0:.7f} against {_hunt_crossley_restitution(0.4):.7f}")
+    assert rebound / 2.0 == pytest.approx(_hunt_crossley_restitution(0.4), abs=5e-5)

@@ -202,3 +202,40 @@ def test_kernel_balances_the_static_loads_for_any_ball_count(bearing):
     for body in (INNER_RING, OUTER_RING):
         i = lay.vel(body, 1)
         assert abs(dydt[i] * model.params.mass[i - lay.n_dof]) < 1e-2
+
+
+def test_dense_output_follows_a_damped_oscillator_between_steps():
+    """The outer ring alone on its housing (5.7e7 N/m, 100 N s/m; every other body held
+    still, no contact: 1 um within the play) is a damped oscillator at 8.5 kHz with a
+    closed-form motion. At rtol 1e-6 the integrator takes ~19 us steps (max_step 20 us),
+    a sixth of a period, and 997 samples recorded at instants that fall anywhere inside
+    the steps come from the dense output: they follow the closed form within 2e-9 m
+    (measured 3.9e-10 m; 2e-9 is five times that): the interpolant is 4th order, and one
+    that drops a stage or reads the wrong instant errs by more."""
+    from dataclasses import replace
+
+    model = build_model(make_scenario())
+    lay, p = model.layout, model.params
+    p = p._replace(gravity_x_m_s2=0.0, gravity_y_m_s2=0.0, load_x_n=0.0, load_y_n=0.0)
+    y0 = np.zeros(lay.n_state)
+    rm = model.geometry.pitch_radius_m
+    for j in range(lay.n_balls):
+        a = 2 * np.pi * j / lay.n_balls
+        y0[lay.pos(FIRST_BALL_BODY + j, 0)] = rm * np.cos(a)
+        y0[lay.pos(FIRST_BALL_BODY + j, 1)] = rm * np.sin(a)
+    y0[lay.pos(OUTER_RING, 0)] = 1e-6
+    m = replace(model, params=p, y0=y0)
+    m.scenario.simulation.rtol = 1e-6
+    n, span = 997, 1e-3
+    idx = np.array([lay.pos(OUTER_RING, 0)])
+    raw = integrate_model(m, span, 0.0, span / n, n, np.full(1, STATE), idx)
+    assert raw.status == 0
+    t = np.arange(n) * span / n
+    k, c, mass = 5.7e7, 100.0, p.mass[lay.pos(OUTER_RING, 0)]
+    w = np.sqrt(k / mass)
+    zeta = c / (2 * np.sqrt(k * mass))
+    wd = w * np.sqrt(1 - zeta**2)
+    exact = 1e-6 * np.exp(-zeta * w * t) * (np.cos(wd * t) + zeta * w / wd * np.sin(wd * t))
+    err = np.abs(raw.values[:, 0] - exact).max()
+    print(f"dense output: {err:.2e} m over {int(raw.stats[1])} steps")
+    assert err < 2e-9
