@@ -453,16 +453,16 @@ MUTANTS: tuple[Mutant, ...] = (
     ),
     Mutant(
         "dataset.parts_not_reused",
-        RUNNER,
-        "parts = {} if recompute else store.read_parts(output)",
-        "parts = {}",
+        "bearing_cli/shards.py",
+        "    found = store.read_parts(output)\n",
+        "    found = {}\n",
         (f"{CS}::test_resume_simulates_only_the_runs_without_a_part",),
     ),
     Mutant(
         "dataset.parts_left_behind",
         RUNNER,
-        "        store.remove_parts(output)\n",
-        "        pass\n",
+        "        store.remove_parts(self.output)\n        shards.remove_unreferenced",
+        "        shards.remove_unreferenced",
         (f"{CS}::test_resume_simulates_only_the_runs_without_a_part",),
     ),
     Mutant(
