@@ -62,7 +62,7 @@ QS = "bearing_cli/quasistatic.py"
 FAULTS = "bearing_cli/faults.py"
 STORE = "bearing_cli/store.py"
 RUNNER = "bearing_cli/runner.py"
-SWEEP = "bearing_cli/sweep.py"
+IDENT = "bearing_cli/identity.py"
 FT = "tests/test_force_terms.py"
 SC = "tests/test_sensor_chain.py"
 CS = "tests/test_crash_safety.py"
@@ -467,23 +467,23 @@ MUTANTS: tuple[Mutant, ...] = (
     ),
     Mutant(
         "dataset.ids_ignore_the_seed",
-        SWEEP,
-        "    return sha256_hex(resolved)[:16]\n",
-        '    return sha256_hex({k: v for k, v in resolved.items() if k != "seed"})[:16]\n',
+        IDENT,
+        '        parts = {**self._parts, "seed": canonical_json(seed)}\n',
+        "        parts = dict(self._parts)\n",
         ("tests/test_sweep.py",),
     ),
     Mutant(
         "dataset.ids_from_python_hash",
-        SWEEP,
-        "    return sha256_hex(resolved)[:16]\n",
-        '    return format(hash(canonical_json(resolved)) & (2**64 - 1), "016x")\n',
+        IDENT,
+        "        return hashlib.sha256(text.encode()).hexdigest()[:16]\n",
+        '        return format(hash(text) & (2**64 - 1), "016x")\n',
         ("tests/test_sweep.py::test_ids_are_stable_across_processes",),
     ),
     Mutant(
         "dataset.seeds_ignore_the_repeat",
-        SWEEP,
-        '{"base_seed": resolved.get("seed", 0), "repeat": repeat, "scenario": scenario}',
-        '{"base_seed": resolved.get("seed", 0), "repeat": 0, "scenario": scenario}',
+        IDENT,
+        """f'{{"base_seed":{canonical_json(self._base_seed)},"repeat":{repeat},'""",
+        """f'{{"base_seed":{canonical_json(self._base_seed)},"repeat":0,'""",
         ("tests/test_sweep.py",),
     ),
 )
