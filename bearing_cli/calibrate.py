@@ -113,6 +113,25 @@ def split_lines(freq, psd, settings: FitSettings):
     return broadband, tones[: settings.max_tones]
 
 
+def _peak_start(freq, broadband, band, n_modes: int) -> list[list[float]]:
+    """Mode parameters (log f, log zeta, gain) started at the most prominent peaks of the
+    60 Hz-smoothed log spectrum: zeta from the peak's half-prominence width, the gain from
+    its prominence."""
+    inside = (freq >= band[0]) & (freq <= band[1])
+    f, level = freq[inside], 10 * np.log10(broadband[inside])
+    df = f[1] - f[0]
+    smooth = ndimage.uniform_filter1d(level, size=max(3, int(60.0 / df)))
+    peaks, props = signal.find_peaks(smooth, prominence=1.0, width=1)
+    order = np.argsort(props["prominences"])[::-1][:n_modes]
+    start = []
+    for i in sorted(order):
+        f0 = float(f[peaks[i]])
+        zeta = float(np.clip(props["widths"][i] * df / (2 * f0), *DAMPING_BOUNDS))
+        gain = float(np.clip(10 ** (props["prominences"][i] / 20) - 1, 0.05, GAIN_BOUNDS[1]))
+        start.append([np.log(f0), np.log(zeta), gain])
+    return start
+
+
 def fit_grid(band, settings: FitSettings) -> np.ndarray:
     """Frequencies the fit weighs equally: ``grid_points`` spread linearly up to
     ``dense_below_hz`` (three quarters of them: the band a 12 kHz record sees) and
@@ -183,9 +202,10 @@ class _ModalFit:
 
 def fit_floor(freq, broadband, settings: FitSettings, housing_psd=None):
     """The ambient level, the direct term's corner and the modes (frequency, damping,
-    gain), by least squares in dB over the band's grid (``fit_grid``). Modes are added
-    one at a time where the record exceeds the model most, everything refitted after each
-    (peak picking with global refinement, Ewins ch. 4). The 1/f part is zero (a record
+    gain), by least squares in dB over the band's grid (``fit_grid``), from two starts:
+    modes added one at a time where the record exceeds the model most, everything refitted
+    after each, and all prominent peaks at once (peak picking with global refinement,
+    Ewins ch. 4); the lower residual is kept. The 1/f part is zero (a record
     with a rising low end would need it) and the electronic white floor is fixed. With
     ``d = 1`` the path tends to 1 below the modes and the corner (the casing moves with
     the housing), which ties the ambient level to the record's low end and makes the modal
@@ -201,13 +221,21 @@ def fit_floor(freq, broadband, settings: FitSettings, housing_psd=None):
     problem = _ModalFit(grid, target, housing, band)
     low = float(np.median(broadband[(freq >= band[0]) & (freq <= 2 * band[0])]))
     theta = np.array([np.log(low), np.log(0.5 * band[1])])
+    peaks = _peak_start(freq, broadband, band, settings.n_modes)
     with threadpool_limits(1):  # a small problem: threads only fight over the cores
-        theta, fun = problem.solve(theta, settings.max_evaluations)
+        greedy, fun = problem.solve(theta, settings.max_evaluations)
         for _ in range(settings.n_modes):
-            mode = problem.next_mode(theta, fun)
+            mode = problem.next_mode(greedy, fun)
             if mode is None:
                 break
-            theta, fun = problem.solve(np.concatenate([theta, mode]), settings.max_evaluations)
+            greedy, fun = problem.solve(np.concatenate([greedy, mode]), settings.max_evaluations)
+        # a second start from all peaks at once; the lower residual is kept
+        picked, fun_picked = problem.solve(
+            np.concatenate([theta, np.ravel(peaks)]), settings.max_evaluations
+        )
+    theta = greedy
+    if peaks and np.mean(fun_picked**2) < np.mean(fun**2):
+        theta, fun = picked, fun_picked
     t = theta[2:].reshape(-1, 3)
     modes = [
         ModeSpec(frequency_hz=float(np.exp(a)), damping_ratio=float(np.exp(b)), gain=float(c))

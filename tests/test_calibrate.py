@@ -66,7 +66,7 @@ def test_fit_recovers_a_known_path_and_floor():
 def test_calibrate_writes_a_rig_that_matches_the_healthy_excerpt(tmp_path):
     """`bearing calibrate` on 2 s of the healthy 48 kHz record: a valid scenario whose
     simulated healthy rig has the record's RMS within 20 % and its broadband spectrum
-    within 4 dB RMS (the full 5 s record gives 2.9 dB, docs/sim2real.md)."""
+    within 4 dB RMS (the full 5 s record gives 3.1 dB, docs/sim2real.md)."""
     out = [tmp_path / "rig.yaml"]
     for path in out:
         result = CliRunner().invoke(

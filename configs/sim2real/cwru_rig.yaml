@@ -1,21 +1,23 @@
 # The CWRU rig, calibrated by `bearing calibrate` on a healthy record only:
 #   source 97.mat (normal_0_97.mat), sha256 16bf48babcf1c7ac224bc1a81cd9eafdb27e42d5cf559761907e067e8eeadf3c, 1796 rpm, 48000 Hz
 #   priors configs/sim2real/cwru_rig_priors.yaml
-#   fit residual (model vs record broadband PSD, 10 modes): 3.61 dB RMS
-#   direct term corner: 2717 Hz; ambient PSD 7.79e-06 (m/s^2)^2/Hz; electronic white 9.62e-09 (m/s^2)^2/Hz
-#   mode    561.6 Hz  zeta 0.0401  gain 1.857
-#   mode   2626.7 Hz  zeta 0.0789  gain 1.559
-#   mode   3626.9 Hz  zeta 0.0155  gain 0.208
-#   mode   3748.9 Hz  zeta 0.0105  gain 0.386
-#   mode   3904.8 Hz  zeta 0.0030  gain 0.254
-#   mode   3981.5 Hz  zeta 0.0030  gain 0.225
-#   mode   3982.7 Hz  zeta 0.0041  gain 0.003
-#   mode   5089.7 Hz  zeta 0.0107  gain 0.319
-#   mode   5268.9 Hz  zeta 0.0141  gain 0.324
-#   mode   7816.2 Hz  zeta 0.0030  gain 0.145
+#   fit residual (model vs record broadband PSD, 12 modes): 3.14 dB RMS
+#   direct term corner: 2034 Hz; ambient PSD 1.21e-05 (m/s^2)^2/Hz; electronic white 9.62e-09 (m/s^2)^2/Hz
+#   mode    558.2 Hz  zeta 0.0322  gain 1.331
+#   mode   1544.8 Hz  zeta 0.0030  gain 0.677
+#   mode   1934.0 Hz  zeta 0.0317  gain 0.420
+#   mode   2585.1 Hz  zeta 0.1018  gain 1.409
+#   mode   3190.6 Hz  zeta 0.0286  gain 0.951
+#   mode   3749.2 Hz  zeta 0.0260  gain 0.532
+#   mode   5823.9 Hz  zeta 0.0031  gain 0.065
+#   mode   6591.8 Hz  zeta 0.0030  gain 0.021
+#   mode   7833.1 Hz  zeta 0.0030  gain 0.275
+#   mode  12742.3 Hz  zeta 0.0440  gain 0.068
+#   mode  13490.2 Hz  zeta 0.0031  gain 0.090
+#   mode  20359.7 Hz  zeta 0.1479  gain 0.169
 #   strongest tones (m/s^2 RMS): 4144 Hz 0.418, 4264 Hz 0.294, 8409 Hz 0.151, 4384 Hz 0.139, 360 Hz 0.119, 1437 Hz 0.111
-#   RMS: record 0.7128 m/s^2, simulated healthy rig 0.6778 m/s^2; kurtosis 2.764 / 2.771
-#   12 kHz residual (simulated healthy rig vs record, broadband PSD 150 Hz - 5 kHz): 3.21 dB RMS
+#   RMS: record 0.7128 m/s^2, simulated healthy rig 0.6840 m/s^2; kurtosis 2.764 / 2.777
+#   12 kHz residual (simulated healthy rig vs record, broadband PSD 150 Hz - 5 kHz): 2.89 dB RMS
 # Fault records were never used. See docs/sim2real.md.
 name: cwru rig (calibrated)
 bearing: 6205-2RS
@@ -48,40 +50,46 @@ sensor:
   path:
     gain: 1.0
     direct_gain: 1.0
-    direct_cutoff_hz: 2717.3
+    direct_cutoff_hz: 2033.9
     modes:
-    - frequency_hz: 561.58
-      damping_ratio: 0.040139
-      gain: 1.8569
-    - frequency_hz: 2626.7
-      damping_ratio: 0.078903
-      gain: 1.5585
-    - frequency_hz: 3626.9
-      damping_ratio: 0.015521
-      gain: 0.20788
-    - frequency_hz: 3748.9
-      damping_ratio: 0.010542
-      gain: 0.38617
-    - frequency_hz: 3904.8
-      damping_ratio: 0.0030048
-      gain: 0.25442
-    - frequency_hz: 3981.5
-      damping_ratio: 0.003
-      gain: 0.22542
-    - frequency_hz: 3982.7
-      damping_ratio: 0.0041429
-      gain: 0.0025472
-    - frequency_hz: 5089.7
-      damping_ratio: 0.010699
-      gain: 0.319
-    - frequency_hz: 5268.9
-      damping_ratio: 0.014149
-      gain: 0.32419
-    - frequency_hz: 7816.2
-      damping_ratio: 0.003
-      gain: 0.14456
+    - frequency_hz: 558.17
+      damping_ratio: 0.032172
+      gain: 1.3313
+    - frequency_hz: 1544.8
+      damping_ratio: 0.0030001
+      gain: 0.67667
+    - frequency_hz: 1934.0
+      damping_ratio: 0.031657
+      gain: 0.42045
+    - frequency_hz: 2585.1
+      damping_ratio: 0.10179
+      gain: 1.4088
+    - frequency_hz: 3190.6
+      damping_ratio: 0.02859
+      gain: 0.95084
+    - frequency_hz: 3749.2
+      damping_ratio: 0.026018
+      gain: 0.53241
+    - frequency_hz: 5823.9
+      damping_ratio: 0.0031021
+      gain: 0.064616
+    - frequency_hz: 6591.8
+      damping_ratio: 0.0030138
+      gain: 0.0214
+    - frequency_hz: 7833.1
+      damping_ratio: 0.0030004
+      gain: 0.27474
+    - frequency_hz: 12742.0
+      damping_ratio: 0.04403
+      gain: 0.067986
+    - frequency_hz: 13490.0
+      damping_ratio: 0.0031023
+      gain: 0.090289
+    - frequency_hz: 20360.0
+      damping_ratio: 0.14789
+      gain: 0.16879
   noise_floor:
-    ambient_psd_m2_s4_per_hz: 7.794e-06
+    ambient_psd_m2_s4_per_hz: 1.205e-05
     white_psd_m2_s4_per_hz: 9.617e-09
     pink_psd_at_1khz_m2_s4_per_hz: 0.0
     pink_low_hz: 1.0
