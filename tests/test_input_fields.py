@@ -139,7 +139,14 @@ def test_ball_channel_numbers_are_normalised():
         )
 
 
-@pytest.mark.parametrize("config", sorted(p.name for p in (ROOT / "configs").glob("*.yaml")))
+SCENARIO_CONFIGS = sorted(
+    str(p.relative_to(ROOT / "configs"))
+    for p in (ROOT / "configs").rglob("*.yaml")
+    if "bearing" in yaml.safe_load(p.read_text())  # not e.g. sim2real/domain.yaml
+)
+
+
+@pytest.mark.parametrize("config", SCENARIO_CONFIGS)
 def test_the_json_schema_accepts_every_shipped_config(config):
     """``bearing schema`` is a Draft 2020-12 schema that every shipped config satisfies
     (it refused the plain-string ``bearing: "6003"``), and it refuses an unknown key."""
