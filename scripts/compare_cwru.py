@@ -11,7 +11,7 @@ a summary table (``summary.md`` there, and on stdout).
 
 This is a comparison only: nothing here feeds back into calibration, training or the
 sweep design. Usage:
-    python scripts/compare_cwru.py --data ../shared/data/cwru --out compare/ [--duration-s 2]
+    python scripts/compare_cwru.py --data CWRU_FOLDER --out compare/ [--duration-s 2]
 """
 
 from __future__ import annotations
