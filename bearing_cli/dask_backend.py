@@ -50,6 +50,9 @@ if TYPE_CHECKING:
 MAX_TRIES = 3  # workers a run may take down with it before it is stored as error
 IN_FLIGHT_PER_THREAD = 2  # futures submitted per worker thread (one running, one queued)
 WORKER_WAIT_S = 30.0  # a cluster without workers: how long to wait for one
+# Dask's statistical profiler samples the worker threads every 10 ms; a numba kernel
+# holds the GIL, and the sampling slowed the runs by 15-30 % (scripts/bench_dask.py)
+WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
 POLL_S = 2.0  # how often a waiting client checks that the cluster still has workers
 
 
@@ -101,16 +104,17 @@ class DaskBackend:
     @classmethod
     def start_local(cls, n_workers: int, max_tries: int = MAX_TRIES) -> DaskBackend:
         """A cluster of ``n_workers`` single-threaded worker processes on loopback."""
-        cluster = LocalCluster(
-            n_workers=n_workers,
-            threads_per_worker=1,
-            processes=True,
-            host="127.0.0.1",
-            dashboard_address=None,
-            silence_logs=logging.ERROR,
-            # a worker's death fails its runs at once; the backend retries them
-            scheduler_kwargs={"allowed_failures": 0},
-        )
+        with dask.config.set(WORKER_CONFIG):  # the nannies pass it to their workers
+            cluster = LocalCluster(
+                n_workers=n_workers,
+                threads_per_worker=1,
+                processes=True,
+                host="127.0.0.1",
+                dashboard_address=None,
+                silence_logs=logging.ERROR,
+                # a worker's death fails its runs at once; the backend retries them
+                scheduler_kwargs={"allowed_failures": 0},
+            )
         backend = cls(Client(cluster, set_as_default=False), cluster, max_tries)
         backend._checked("the local Dask cluster")
         return backend

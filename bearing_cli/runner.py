@@ -18,6 +18,7 @@ to one plain line per run otherwise (cron logs).
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import time
 from collections.abc import Callable, Iterable
@@ -379,7 +380,13 @@ def _simulate(
             if run is None:  # a duplicate (a retried run that had finished): stored already
                 continue
             record, samples = _record(run, outcome)
-            work.sources[run.run_id] = layout.add(record, samples)
+            stored = layout.add(record, samples)
+            # the tables need the run's status, label and sizes; its scenario, parameters
+            # and diagnostics are in the part: not kept, so memory does not grow with them
+            work.sources[run.run_id] = dataclasses.replace(
+                stored,
+                record=dataclasses.replace(record, scenario_yaml="", parameters={}, diagnostics={}),
+            )
             if outcome.status != DONE:
                 failed.append((run.run_id, outcome.status, outcome.error))
             progress.update(run, outcome)
