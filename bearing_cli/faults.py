@@ -4,7 +4,8 @@ The kernel (``kernel.py``) knows four fault mechanisms, all indexed by *surface*
 (0 outer race, 1 inner race, 2 + j ball j): a radius-deviation table, local gaps,
 stiffness windows and edge elements. This module turns the ``faults:`` entries of a
 scenario into those arrays and into the run's label. The geometry of each model is in
-``surfaces.py`` (plain functions, the paper's equations and ORACLES O9).
+``surfaces.py`` (plain functions: the paper's equations and the sharp-edge closed forms
+of a ball resting on a gap's edges).
 
 Entries (one YAML mapping each under ``faults:``, told apart by ``kind``; combinable):
 
@@ -361,7 +362,8 @@ def fault_errors(
                         f"{where}.depth_um",
                         f"{f.depth_um:g} um is deeper than the ball can reach in a {f.width_mm:g}"
                         f" mm gap on the {name}: resting on both edges it sinks only"
-                        f" {drop * 1e6:.2f} um (ORACLES O9), so it never touches a deeper bottom"
+                        f" {drop * 1e6:.2f} um (sharp-edge geometry), so it never touches a deeper"
+                        " bottom"
                         f" and the depth changes nothing; give depth_um <= {drop * 1e6:.2f}, or"
                         " leave it out for a gap whose bottom is never touched",
                     )

@@ -4,7 +4,7 @@ Everything here is SI (metres, kilograms, hertz). The planar model works at a ze
 contact angle, so every kinematic formula takes ``cos(alpha) = 1`` unless an explicit
 contact angle is given (it is only used to report frequencies).
 
-Conventions (see ``../shared/physics/ORACLES.md`` O1-O2 for the numbers):
+Conventions (Harris & Kotzalas, *Rolling Bearing Analysis*, 5th ed., ch. 1-2):
 
 * ``clearance_m`` is the *diametral* clearance ``Pd = d_o - d_i - 2 Dw`` (ISO 5753's
   radial internal clearance, the total play). The per-side radial gap is ``Pd / 2``.
@@ -170,7 +170,8 @@ _INCH = 25.4e-3
 CATALOG: dict[str, BearingGeometry] = {
     # 6003: 17 x 35 x 10 mm (ISO 15 boundary dimensions). Internal geometry *inferred*:
     # 10 balls of 3/16 in on a 26 mm pitch circle reproduce SKF's C0 = 3.25 kN through
-    # ISO 76 (ORACLES.md O1); neither the SKF catalogue nor the paper gives it. Groove
+    # ISO 76's C0 = f0 Z Dw^2 (and ISO 281's C within SKF's usual +6 %); neither the SKF
+    # catalogue nor the paper gives it. Groove
     # ratios 0.52/0.53 are the usual deep-groove values. Pd = 10 um, inside ISO 5753 CN
     # (3-18 um). Catalogue mass 0.039 kg (SKF).
     "6003": BearingGeometry(

@@ -5,7 +5,8 @@ radius is the root of the radial balance ``Q_o (n_o . e) - Q_i (n_i . e) = F_c +
 (outer contact minus inner contact equals the centrifugal force plus the weight), and
 the ring centres are the root of the force balance of each ring on its support. With
 no centrifugal force and no gravity the ball balance gives ``Q_i = Q_o``: the two contacts
-act in series, ``K_n = (K_i^-2/3 + K_o^-2/3)^-3/2`` (ORACLES.md O4).
+act in series, ``K_n = (K_i^-2/3 + K_o^-2/3)^-3/2`` (Harris & Kotzalas,
+ch. 7).
 
 Reference: T. A. Harris, M. N. Kotzalas, *Rolling Bearing Analysis* 5th ed., ch. 7.
 """

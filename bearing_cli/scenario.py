@@ -211,7 +211,7 @@ class BodySpec(_Model):
 
 def _housing() -> BodySpec:
     # 20 g outer ring on 5.7e7 N/m: the ring-on-support resonance at 8.5 kHz, inside the
-    # 7-10 kHz band the paper measured (ORACLES O8); damping ratio about 5 %.
+    # 7-10 kHz band the paper measured (Strackeljan et al., sec. 4); damping ratio about 5 %.
     return BodySpec(
         support=SupportSpec(
             stiffness_x_n_per_m=5.7e7,

@@ -11,7 +11,8 @@ bearing faults" (the seed paper of this project), section 3:
   radius of that surface (the kernel's convention).
 * **Local defect** (the paper's second model): a gap of arc width ``w`` in a surface, its
   edges rounded by circular fault elements. The closed forms for a sharp-edged gap (ball
-  centre drop, passage time) are ORACLES.md O9; the ball-defect drop is the same
+  centre drop, passage time) are the plane geometry of a circle resting on two
+  edges; the ball-defect drop is the same
   construction with the roles of ball and race exchanged.
 
 Plus a small envelope-spectrum helper (band-pass, Hilbert, FFT) used by the tests.
@@ -153,7 +154,7 @@ def hermite_table_error(max_order: int, n: int) -> float:
     return h**4 / 384.0
 
 
-# --- local defects: sharp-edged closed forms (ORACLES O9) -----------------------------
+# --- local defects: sharp-edged closed forms (circle on two edges) -----------------------------
 def race_gap_drop_m(race_radius_m: float, ball_radius_m: float, width_m: float, race: str) -> float:
     """Radial travel of the ball centre into a sharp-edged gap of arc width ``width_m`` on a
     race of radius ``race_radius_m`` (O9), the ball resting on both edges.

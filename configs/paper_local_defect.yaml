@@ -3,7 +3,7 @@
 # paper_6003_healthy.yaml (100 N unbalance, a small radial preload, vertical rotor so gravity
 # is axial and off in the bearing plane). The defect sits in the load zone (the preload
 # points to 270 deg); its bottom is never touched (no depth_um: the ball centre drops
-# 44.9 um into a 1 mm gap, ORACLES O9), and its edges are rounded with 0.05 mm.
+# 44.9 um into a 1 mm gap), and its edges are rounded with 0.05 mm.
 # Expect bursts every 1/BPFO = 0.43 ms that have not died out when the next one arrives,
 # and an envelope line at Z x the simulated cage speed (2352 Hz kinematic at zero contact
 # angle; the paper reports 2384 Hz, see docs/faults.md).

@@ -4,7 +4,7 @@
 # used 50 components). Same mounting as paper_6003_healthy.yaml (vertical rotor: gravity
 # axial, off in the plane; a small radial preload). Orders 2-60 put the ball-pass
 # excitation k x f_cage up to 13 kHz, over the 8-10 kHz band the paper measured, where the
-# outer ring rings on its support (8.5 kHz, ORACLES O8).
+# outer ring rings on its support (8.5 kHz).
 # Expect the 530 Hz line, energy in 8-10 kHz and peaks of the order of 10^3 m/s^2.
 name: 6003 at 530 Hz, 100 N unbalance, 1.3 um outer-race roughness
 bearing: "6003"
