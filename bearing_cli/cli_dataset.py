@@ -289,6 +289,7 @@ def _register_readers(app: typer.Typer) -> None:
             f" h5py {v.get('h5py')} (HDF5 {v.get('hdf5')}), pandas {v.get('pandas')}"
         )
         console.print(f"  config {prov.get('source')} (sha256 {prov.get('config_sha256')[:12]})")
+        _print_shards(console, dataset)
         status = Counter(runs["status"])
         console.print(
             f"runs: {len(runs)} (" + ", ".join(f"{n} {s}" for s, n in sorted(status.items())) + ")"
@@ -331,6 +332,18 @@ def _register_readers(app: typer.Typer) -> None:
         for _, r in bad.iterrows():
             console.print(f"[red]{r['recording_id']} {r['status']}[/red]: {r['error']}")
         ds.close()
+
+
+def _print_shards(console, dataset: Path) -> None:
+    """The shard files of a sharded dataset (nothing for a one-file dataset)."""
+    from . import shards
+
+    if shards.is_index(dataset):
+        index = shards.read_index(dataset)
+        console.print(
+            f"  sharded: {len(index.files)} shard file(s) of up to {index.shard_size} runs"
+            f" beside the index ({index.files[0] if index.files else '-'} ...)"
+        )
 
 
 def json_schema() -> dict:

@@ -93,6 +93,7 @@ def test_shards_and_index_read_like_one_file(tmp_path, one_file):
     assert signals.location(rid)[0].name == index.files[index.shard_of[rid]]
     info = CliRunner().invoke(app, ["info", str(out)])
     assert info.exit_code == 0 and "runs: 6 (6 done)" in info.output
+    assert "sharded: 2 shard file(s) of up to 4 runs" in info.output
     sharded = extract_dataset(out, save=False).table.drop(columns="wall_time_s")
     single = extract_dataset(one_file, save=False).table.drop(columns="wall_time_s")
     pd.testing.assert_frame_equal(sharded, single)
