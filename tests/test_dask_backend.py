@@ -244,3 +244,12 @@ def test_workers_without_bearing_exit_2_before_anything_is_scheduled(tmp_path):
         worker.kill()
         worker.wait(timeout=30)
         cluster.close()
+
+
+def test_unknown_backend_exits_2(tmp_path):
+    cfg = tmp_path / "cfg.yaml"
+    cfg.write_text(CONFIG)
+    result = sweep_cli(cfg, "-o", tmp_path / "out.h5", "--backend", "spark")
+    assert result.exit_code == 2
+    assert "--backend 'spark': unknown backend; use one of local, dask" in result.output
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cfg.yaml"]
