@@ -23,7 +23,7 @@ from typer.testing import CliRunner
 distributed = pytest.importorskip("distributed")
 
 import dask  # noqa: E402
-from dask_crash import CRASHING_NAME, simulate_or_crash  # noqa: E402
+from dask_crash import CRASHING_NAME, RAISING_NAME, simulate_or_crash  # noqa: E402
 
 from bearing_cli import store  # noqa: E402
 from bearing_cli.cli import app  # noqa: E402
@@ -253,3 +253,26 @@ def test_unknown_backend_exits_2(tmp_path):
     assert result.exit_code == 2
     assert "--backend 'spark': unknown backend; use one of local, dask" in result.output
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cfg.yaml"]
+
+
+def test_failed_and_error_runs_on_the_cluster(tmp_path, client):
+    """A run that diverges is ``failed`` (kept, not recomputed); one that raises is
+    ``error`` (recomputed by the next invocation), as with the local backend."""
+    # a 1 mg outer ring on a 1e11 N/m support (a 50 MHz mode): the integration hits the
+    # step limit; an unknown name makes the test task raise
+    text = CONFIG.replace(
+        "operating.shaft_speed_hz: [60, 80, 100, 120]\n  repeats: 2",
+        "operating.shaft_speed_hz: [100]\n  zip:\n"
+        "    - {structure.outer_ring.mass_kg: [0.02, 1.0e-6, 0.02],"
+        " structure.outer_ring.support.stiffness_x_n_per_m: [5.7e+7, 1.0e+11, 5.8e+7],"
+        f" name: [ok, stiff, {RAISING_NAME}]}}",
+    ).replace("duration_s: 0.02", "duration_s: 0.002")
+    plan = plan_of(text)
+    out = tmp_path / "dask.h5"
+    backend = DaskBackend(client)
+    summary = run_sweep(plan, out, backend=backend, task=simulate_or_crash, echo=quiet, tty=False)
+    status = store.load(out).runs.set_index("name")["status"].to_dict()
+    assert status == {"ok": "done", "stiff": "failed", RAISING_NAME: "error"}
+    assert summary.exit_code == 1 and len(summary.failed) == 2
+    again = run_sweep(plan, out, backend=backend, task=simulate_or_crash, echo=quiet, tty=False)
+    assert again.computed == 1 and again.reused == 2  # only the error run is recomputed
