@@ -3,7 +3,6 @@ and write the rig scenario (a thin command over ``bearing_cli.calibrate``)."""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import typer
@@ -51,17 +50,15 @@ def calibrate_cmd(
     level; write the full rig scenario. Fault records are refused: calibration uses
     healthy data only."""
     from .calibrate import calibrate_rig, summary_lines
-    from .realdata import CwruError, read_cwru
+    from .realdata import CwruError, read_cwru, read_pins
     from .scenario import ScenarioError, read_yaml, scenario_from_dict
 
     if output.exists() and not force:
         _fail(f"{output}: exists (use --force to overwrite)")
-    extra = None
-    if pins is not None:
-        try:
-            extra = json.loads(pins.read_text())
-        except (OSError, ValueError) as exc:
-            _fail(f"{pins}: cannot read the pin table: {exc}")
+    try:
+        extra = read_pins(pins)
+    except CwruError as exc:
+        _fail(str(exc))
     try:
         rec = read_cwru(record, extra)
     except CwruError as exc:

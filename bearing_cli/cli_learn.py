@@ -34,14 +34,12 @@ def import_cwru(
     Files are identified by content (the sha256 bearing-datasets pins), not by name.
     """
     from . import store
-    from .realdata import CwruError, read_cwru, write_dataset
+    from .realdata import CwruError, read_cwru, read_pins, write_dataset
 
-    extra = None
-    if pins is not None:
-        try:
-            extra = json.loads(pins.read_text())
-        except (OSError, ValueError) as exc:
-            _fail(f"{pins}: cannot read the pin table: {exc}")
+    try:
+        extra = read_pins(pins)
+    except CwruError as exc:
+        _fail(str(exc))
     try:
         store.check_writable(output, overwrite=force)
     except store.StoreError as exc:

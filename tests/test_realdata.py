@@ -96,6 +96,23 @@ def test_files_that_are_not_cwru_exit_2_with_one_line(tmp_path):
         read_cwru(DATA / "cwru_105_de_excerpt.mat")  # an excerpt, without its pins
 
 
+@pytest.mark.parametrize("command", ["import", "calibrate"])
+def test_a_bad_pin_table_exits_2_naming_it(tmp_path, command):
+    """``--pins`` is read the same way by ``import cwru`` and ``calibrate``: a file that is
+    not JSON, or JSON that is no table, is named in one line, exit 2, nothing written."""
+    out = tmp_path / ("real.h5" if command == "import" else "rig.yaml")
+    excerpt = DATA / "cwru_097_de_excerpt.mat"
+    args = ["import", "cwru"] if command == "import" else ["calibrate"]
+    for content in ("{not json", "[1, 2]"):
+        bad = tmp_path / "pins.json"
+        bad.write_text(content)
+        result = CliRunner().invoke(app, [*args, str(excerpt), "-o", str(out), "--pins", str(bad)])
+        assert result.exit_code == 2, result.output
+        lines = [line for line in result.output.splitlines() if line.strip()]
+        assert len(lines) == 1 and "pin table" in lines[0] and str(bad) in lines[0], lines
+        assert not out.exists()
+
+
 def _built_cwru(root: Path) -> Path:
     """A folder in the layout `bearing-datasets build cwru` writes (metadata.parquet,
     signals/, manifest.json), written offline from the excerpts with the package's own

@@ -9,7 +9,15 @@
 * ``bdsets``: recordings of any dataset built by bearing-datasets (``bearing_datasets.open``).
 """
 
-from .cwru import CwruError, identify_cwru, read_cwru
+from .cwru import CwruError, identify_cwru, read_cwru, read_pins
 from .recording import REAL, Recording, write_dataset
 
-__all__ = ["REAL", "CwruError", "Recording", "identify_cwru", "read_cwru", "write_dataset"]
+__all__ = [
+    "REAL",
+    "CwruError",
+    "Recording",
+    "identify_cwru",
+    "read_cwru",
+    "read_pins",
+    "write_dataset",
+]

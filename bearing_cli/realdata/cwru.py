@@ -89,6 +89,22 @@ def sha256_of(path: Path) -> str:
     return digest.hexdigest()
 
 
+def read_pins(path: str | Path | None) -> dict[str, dict] | None:
+    """Extra pins for excerpts (JSON: sha256 -> {"file": official name, ...}); ``None``
+    for no file. A file that cannot be read or parsed raises ``CwruError``."""
+    if path is None:
+        return None
+    try:
+        pins = json.loads(Path(path).read_text())
+    except (OSError, ValueError) as exc:
+        raise CwruError(f"{path}: cannot read the pin table: {exc}") from exc
+    if not isinstance(pins, dict):
+        raise CwruError(
+            f"{path}: a pin table maps sha256 digests to files, got {type(pins).__name__}"
+        )
+    return pins
+
+
 def identify_cwru(path: str | Path, extra_pins: Mapping[str, dict] | None = None) -> CwruFile:
     """The official CWRU file whose content ``path`` holds (``CwruError`` if none)."""
     path = Path(path)
