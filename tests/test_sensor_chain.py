@@ -52,8 +52,7 @@ def test_tone_above_the_output_nyquist_comes_out_80_db_down(oversampling, ratio)
     approximation and the record's edges. (A cut-off moved to 0.99 Nyquist leaves -9 dB at
     Nyquist; no filter at all, 0 dB.)"""
     freq = ratio * FS / 2
-    if freq >= oversampling * FS / 2:
-        pytest.skip("above the integrator's Nyquist")
+    assert freq < oversampling * FS / 2  # representable at the integrator rate
     y, _ = _through_the_path(freq, oversampling)
     level = _amplitude(y, freq)
     print(f"q {oversampling}, {freq / 1e3:.1f} kHz: {20 * math.log10(level + 1e-300):.1f} dB")
