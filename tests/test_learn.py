@@ -160,3 +160,16 @@ def test_the_chain_end_to_end_on_the_excerpts(tmp_path):
     assert "cwru_097           normal" in text
     for name in ("calibrate", "sweep", "features", "train", "evaluate", "total"):
         assert f"  {name}" in text
+
+
+def test_evaluate_reads_a_built_bearing_datasets_folder(tmp_path):
+    """A user holding a bearing-datasets build evaluates it without new code."""
+    from test_realdata import _built_cwru
+
+    folder = _built_cwru(tmp_path / "bd")
+    model = save_model(train(feature_table(), FeatureConfig(), "d"), tmp_path / "m.joblib")
+    result = CliRunner().invoke(app, ["evaluate", str(model), str(folder)])
+    assert result.exit_code == 0, result.output
+    # 2 s excerpts in 1 s windows, the 48 kHz one resampled: 2 windows each
+    assert result.output.splitlines()[-1].endswith("windows=8")
+    assert "cwru_097" in result.output
