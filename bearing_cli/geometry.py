@@ -25,10 +25,11 @@ STEEL_YOUNG_MODULUS_PA = 207.5e9
 STEEL_POISSON_RATIO = 0.3
 STEEL_DENSITY_KG_M3 = 7850.0
 
-# Share of the catalogue mass taken by the cage (O1: a guess of 5 % for pressed steel).
+# Share of the catalogue mass taken by the cage (a guess of 5 % for pressed steel;
+# docs/model.md §1).
 CAGE_MASS_SHARE = 0.05
 # Groove depth of the ring shoulders below the pitch circle, as a fraction of Dw; it sets
-# only how the catalogue ring mass is split between inner and outer ring (O1, +-15 %).
+# only how the catalogue ring mass is split between inner and outer ring (+-15 %; docs/model.md §1).
 SHOULDER_HEIGHT_FRACTION = 0.25
 
 
@@ -293,9 +294,9 @@ def bearing_masses(g: BearingGeometry) -> BearingMasses:
 
     Balls are exact (``rho pi Dw^3 / 6``, ``J = 2/5 m r^2``). Rings are annuli of the full
     width with shoulders ``SHOULDER_HEIGHT_FRACTION * Dw`` from the pitch circle, rescaled
-    so rings + balls + cage make the catalogue mass when one is known (O1: +-15 %). The
-    cage is ``CAGE_MASS_SHARE`` of the catalogue mass (or of the ring mass if none is
-    known), on the pitch circle.
+    so rings + balls + cage make the catalogue mass when one is known (+-15 %,
+    docs/model.md §1). The cage is ``CAGE_MASS_SHARE`` of the catalogue mass (or of the
+    ring mass if none is known), on the pitch circle.
     """
     rb = g.ball_radius_m
     ball_mass = g.density_kg_m3 * math.pi * g.ball_diameter_m**3 / 6.0
@@ -319,6 +320,7 @@ def bearing_masses(g: BearingGeometry) -> BearingMasses:
 
 
 def centrifugal_force_n(g: BearingGeometry, cage_speed_hz: float) -> float:
-    """Ball centrifugal force ``m_b (dm/2) omega_c^2`` on the pitch circle (O7)."""
+    """Ball centrifugal force ``m_b (dm/2) omega_c^2`` on the pitch circle (Harris & Kotzalas;
+    docs/model.md §5)."""
     ball_mass = g.density_kg_m3 * math.pi * g.ball_diameter_m**3 / 6.0
     return ball_mass * g.pitch_radius_m * (2 * np.pi * cage_speed_hz) ** 2

@@ -352,7 +352,7 @@ class SimulationSpec(_Model):
 
 
 class Scenario(_Model):
-    """One simulated run. See the README for every field."""
+    """One simulated run. See the README (The scenario file) for every field."""
 
     bearing: BearingSpec
     operating: OperatingSpec

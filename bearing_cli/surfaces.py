@@ -157,7 +157,8 @@ def hermite_table_error(max_order: int, n: int) -> float:
 # --- local defects: sharp-edged closed forms (circle on two edges) -----------------------------
 def race_gap_drop_m(race_radius_m: float, ball_radius_m: float, width_m: float, race: str) -> float:
     """Radial travel of the ball centre into a sharp-edged gap of arc width ``width_m`` on a
-    race of radius ``race_radius_m`` (O9), the ball resting on both edges.
+    race of radius ``race_radius_m``, the ball resting on both edges (plane geometry,
+    docs/model.md §10).
 
     With ``h = w / (2 R)`` the edges are the points ``(R cos h, +-R sin h)``:
 
@@ -194,8 +195,8 @@ def ball_gap_drop_m(ball_radius_m: float, race_radius_m: float, width_m: float, 
       ``rho - (R - r)`` (the centre moves outwards);
     * inner race (convex): ``rho = r cos h + sqrt(R^2 - r^2 sin^2 h)``, drop ``(R + r) - rho``.
 
-    This is O9's construction with ball and race exchanged; for small ``w`` both are
-    ``w^2/(8 r) -+ w^2/(8 R)``, the same as O9's race gaps.
+    This is the race-gap construction (``race_gap_drop_m``) with ball and race exchanged;
+    for small ``w`` both are ``w^2/(8 r) -+ w^2/(8 R)``, the same as for race gaps.
     """
     r, big_r = ball_radius_m, race_radius_m
     h = width_m / (2.0 * r)
@@ -213,7 +214,7 @@ def ball_gap_drop_m(ball_radius_m: float, race_radius_m: float, width_m: float, 
 def gap_drop_small_width_m(
     race_radius_m: float, ball_radius_m: float, width_m: float, race: str
 ) -> float:
-    """O9's small-width limit ``w^2/(8 r) -+ w^2/(8 R)`` (- outer race, + inner race)."""
+    """The small-width limit ``w^2/(8 r) -+ w^2/(8 R)`` (- outer race, + inner race)."""
     sign = -1.0 if race == "outer" else 1.0
     return width_m**2 / (8.0 * ball_radius_m) + sign * width_m**2 / (8.0 * race_radius_m)
 
@@ -221,7 +222,8 @@ def gap_drop_small_width_m(
 def gap_passage_time_s(
     width_m: float, surface_radius_m: float, relative_speed_rad_s: float
 ) -> float:
-    """Time the contact needs to cross a gap of arc width ``w``: ``w / (R omega_rel)`` (O9),
+    """Time the contact needs to cross a gap of arc width ``w``: ``w / (R omega_rel)``
+    (docs/model.md §10),
     ``omega_rel`` the angular speed of the contact relative to the surface carrying the gap
     (cage speed for the outer race, shaft minus cage for the inner race, ball spin relative to
     the cage for a ball)."""
@@ -258,8 +260,9 @@ def edge_elements(
     over from surface to element without a jump.
 
     As ``re -> 0`` the element centres tend to the sharp edges and the drop onto them tends
-    to O9's closed form. ``per_edge > 1`` stacks further circles of the same radius down each
-    wall (each tangent to the one above), for gaps a ball can sink into.
+    to the sharp-edge closed form (``race_gap_drop_m``). ``per_edge > 1`` stacks further
+    circles of the same radius down each wall (each tangent to the one above), for gaps a
+    ball can sink into.
     """
     h = width_m / (2.0 * surface_radius_m)
     sign = 1.0 if material_outside else -1.0

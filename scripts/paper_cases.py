@@ -1,4 +1,4 @@
-"""Figures of the paper's two cases for the README ("How close to the paper"): run both
+"""Figures of the paper's two cases for docs/validation.md ("How close to the paper"): run both
 shipped configs (0.1 s records) and print the numbers the paper reports next to the
 simulated ones.
 

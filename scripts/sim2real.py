@@ -1,6 +1,6 @@
 """The sim-to-real chain on the CWRU rig: calibrate -> sweep -> features -> train -> evaluate.
 
-    python scripts/sim2real.py --out runs/sim2real [--data ../shared/data/cwru] [-j 2]
+    python scripts/sim2real.py --out runs/sim2real [--data CWRU_DIR] [-j 2]
 
 1. calibrate: the rig (structure, sensor, noise floor) from the healthy record only
    (``bearing calibrate``); without that command, ``configs/sim2real/cwru_rig.yaml``, else
@@ -196,7 +196,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, required=True, help="output folder")
     parser.add_argument(
         "--data", type=Path, default=REPO.parent / "shared" / "data" / "cwru",
-        help="folder of the CWRU .mat files (default: ../shared/data/cwru from the repo)",
+        help="folder of the CWRU Bearing Data Center .mat files (default: ../shared/data/cwru)",
     )  # fmt: skip
     parser.add_argument("-j", "--jobs", type=int, default=2, help="worker processes")
     parser.add_argument("--domain", type=Path, default=DOMAIN, help="domain randomisation file")

@@ -137,7 +137,8 @@ def test_bad_input_exit_2_nothing_written(tmp_path, text, expected):
 
 
 def test_frequencies_command():
-    """`bearing frequencies 6003 --speed 530` prints O2's values."""
+    """`bearing frequencies 6003 --speed 530` prints the kinematic frequencies
+    (Harris & Kotzalas; docs/model.md §2)."""
     result = runner.invoke(app, ["frequencies", "6003", "--speed", "530"])
     assert result.exit_code == 0
     for value in ("216.4591", "2164.5913", "3135.4087", "1398.1783"):

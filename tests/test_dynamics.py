@@ -21,8 +21,8 @@ def test_cage_speed_comes_from_traction():
     0.162 +- 0.004 % at 100 N, 0.110 +- 0.004 % at 500 N, so the ordering holds by 9
     standard deviations of the difference; the 0.3 % ceiling is the largest of them
     (0.169 %) with a factor 1.8 of room, where a doubled slip ratio s0 of the traction law
-    (twice the slip for the same traction) would sit at ~0.3 %. (The earlier 2 % is O2's
-    allowance for real bearings, 19x what this model shows.)"""
+    (twice the slip for the same traction) would sit at ~0.3 %. (The earlier 2 % is the
+    allowance for real bearings' slip, Randall & Antoni 2011, 19x what this model shows.)"""
     slip = {}
     for load in (100.0, 500.0):
         d = simulate(make_scenario(operating={"radial_load_n": load})).diagnostics
@@ -83,14 +83,16 @@ def _quasi_static_compliance_accel(load_n):
 
 
 def test_varying_compliance_line_at_ball_pass(compliance_runs):
-    """O5: a perfect bearing under a fixed load vibrates at Z x cage speed (Sunnersjo 1978).
+    """A perfect bearing under a fixed load vibrates at Z x cage speed (Sunnersjo 1978;
+    docs/model.md §7).
     Across the load (x): the line sits within one FFT bin (10 Hz) of 10 x the simulated
     cage speed and within 0.3 % (the cage slip bound above) + 1 bin of the kinematic
     Z FTF = 2164.6 Hz; it stands at least 20 dB over the local floor; its level is within
     a factor 2 of the quasi-static prediction (1.05 and 2.54 m/s^2 at 100 and 500 N;
     measured 1.49-1.54 and 2.95-2.98 over 5 perturbed starts: the dynamics the
     prediction leaves out, the inner ring's resonance on the bearing at 9-14 kHz among
-    them, add 15-45 %; O5 allows a factor 3); and it rises with the load as predicted:
+    them, add 15-45 %; an order-of-magnitude estimate, a factor 3 allowed); and it rises
+    with the load as predicted:
     the ratio 500 N / 100 N within a factor 1.5 of the predicted 2.42 (measured 1.92-1.99)."""
     levels = {}
     for load, r in compliance_runs.items():
@@ -114,9 +116,9 @@ def test_varying_compliance_line_at_ball_pass(compliance_runs):
 
 
 def test_unloaded_balls_carry_their_centrifugal_force():
-    """O7: balls outside the load zone press on the outer race with F_c = m_b r omega_c^2
-    (10.7 N at 530 Hz), evaluated at the simulated cage speed and orbit radius: 1 %
-    (O7's tolerance). Samples are taken where the ball has had no inner contact for 0.3 ms
+    """Balls outside the load zone press on the outer race with F_c = m_b r omega_c^2
+    (10.7 N at 530 Hz; docs/model.md §5), evaluated at the simulated cage speed and orbit
+    radius: 1 %. Samples are taken where the ball has had no inner contact for 0.3 ms
     so the anti-alias filter's ringing at the load-zone edges is excluded."""
     channels = [f"ball{j}.{q}" for j in range(10) for q in ("inner_force_n", "outer_force_n")]
     sc = make_scenario(operating={"radial_load_n": 200.0}, sensor={"channels": channels})
@@ -142,7 +144,7 @@ def _bearing_stiffness(model, load_n):
     ball j at angle psi_j is squeezed by ``u . e_j - c`` (c = r_o - r_i - D_w, the free
     play along a line) when the inner ring sits at ``u`` from the outer ring, shared between
     its contacts so that ``K_o d_o^1.5 - K_i d_i^1.5 = F_c`` (the centrifugal force,
-    m_b r_m omega_c^2, O7); the inner contacts push the inner ring back with
+    m_b r_m omega_c^2, docs/model.md §5); the inner contacts push the inner ring back with
     ``sum K_i d_i^1.5 e_j``. The static point balances the load; the stiffness is its
     central-difference Jacobian (1 nm), averaged over 8 cage positions in one ball pitch."""
     from scipy.optimize import brentq, fsolve
@@ -186,7 +188,8 @@ def _bearing_stiffness(model, load_n):
 
 
 def _two_dof_response(model, k_b, omega):
-    """Complex outer-ring acceleration per newton of force on the inner ring (O8's 2-DOF):
+    """Complex outer-ring acceleration per newton of force on the inner ring (the 2-DOF
+    of docs/model.md §9):
     inner ring (no shaft support) on the bearing stiffness ``k_b``, outer ring on its housing
     spring and damper; the model's masses."""
     p = model.params
@@ -209,7 +212,7 @@ def _line(x, freq):
 
 
 def test_unbalance_line_matches_linear_model_and_scales():
-    """O8: the rotating unbalance U (cos, sin)(omega t + phi) on the inner ring gives 1x
+    """The rotating unbalance U (cos, sin)(omega t + phi) on the inner ring gives 1x
     lines whose complex amplitudes are the linear 2-DOF prediction's (the model's masses and
     housing; the bearing stiffness from Hertz contacts written out in
     ``_bearing_stiffness``: k_xx = 3.1e7, k_yy = 7.4e7 N/m at 500 N): amplitude within 5 %

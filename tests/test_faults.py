@@ -209,9 +209,9 @@ def test_geometric_bad_input_names_the_field(entry, field, words):
         F.fault_arrays(faults, G, 0, shaft_speed_hz=530, sample_rate_hz=100_000)
 
 
-def test_depth_limit_is_the_o9_drop():
-    """A gap exactly as deep as O9's drop is accepted; 1 % deeper is refused, and the message
-    quotes the drop (44.94 um for 1 mm on the outer race)."""
+def test_depth_limit_is_the_sharp_edge_drop():
+    """A gap exactly as deep as the sharp-edge drop (docs/model.md §10) is accepted; 1 %
+    deeper is refused, and the message quotes the drop (44.94 um for 1 mm on the outer race)."""
     drop = surfaces.race_gap_drop_m(G.outer_race_radius_m, G.ball_radius_m, 1e-3, "outer")
     ok = _scenario(
         [
@@ -510,10 +510,11 @@ def _kernel_drop(model, race):
 @pytest.mark.parametrize("surface, race", [("outer_race", "outer"), ("inner_race", "inner")])
 def test_kernel_drop_converges_to_o9_as_edges_sharpen(surface, race):
     """The ball centre's drop onto the kernel's edge elements (found from the kernel's own
-    contact law) tends to O9's sharp-edge drop as the edge radius re shrinks: the excess is
-    first order in re (the fillets remove material within ~re of each edge), so it falls
-    ten-fold per ten-fold re (ratio within 10 +- 1.5), it is always positive (rounding only
-    removes material), and at re = 1 um it is below 0.5 % of the 45 / 65 um drop."""
+    contact law) tends to the sharp-edge drop (docs/model.md §10) as the edge radius re
+    shrinks: the excess is first order in re (the fillets remove material within ~re of
+    each edge), so it falls ten-fold per ten-fold re (ratio within 10 +- 1.5), it is always
+    positive (rounding only removes material), and at re = 1 um it is below 0.5 % of the
+    45 / 65 um drop."""
     radius = G.outer_race_radius_m if race == "outer" else G.inner_race_radius_m
     sharp = surfaces.race_gap_drop_m(radius, G.ball_radius_m, 1e-3, race)
     excess = []
@@ -528,7 +529,8 @@ def test_kernel_drop_converges_to_o9_as_edges_sharpen(surface, race):
 
 def test_kernel_race_contact_vanishes_over_the_gap_window():
     """Rolling the ball along the outer race at a 0.5 um penetration, the kernel's race
-    contact is missing over the window 2 (h + beta), which tends to O9's w / R as re -> 0:
+    contact is missing over the window 2 (h + beta), which tends to w / R as re -> 0
+    (docs/model.md §10):
     the passage time 2 (h + beta) / omega_rel tends to w / (R omega_rel) (here within
     2 asin(re/R) / (w/R) = 2 re / w = 0.2 % at re = 1 um). Located by bisection to 1e-9 rad."""
     g = G
@@ -564,7 +566,7 @@ def test_handover_from_race_to_edge_keeps_the_penetration_and_scales_the_force()
     deflection). The force itself is *not* continuous: Hertz's constant follows the
     contact's curvature, and the 50 um fillet is far more curved along the race than the
     race itself, so the force drops by ``K_edge / K_race`` = 0.62 (of the exact-Hertz
-    constants; README, Fault models). This test pins both the kinematic continuity and
+    constants; docs/model.md §10). This test pins both the kinematic continuity and
     that jump."""
     g = G
     model = _model("outer_race", 1.0, 0.05)

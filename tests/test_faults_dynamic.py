@@ -71,10 +71,10 @@ def _line(freqs, env, f0, bin_hz):
     return f, a / np.median(env[near])
 
 
-# --- local defects: impact rates (O9) --------------------------------------------------
+# --- local defects: impact rates (Randall & Antoni 2011) -------------------------------
 def test_outer_race_defect_envelope_line_at_bpfo():
-    """Envelope (4-20 kHz) line at Z x simulated cage speed within 1 % (O9), and 20 dB
-    above the local envelope floor; its second harmonic too."""
+    """Envelope (4-20 kHz) line at Z x simulated cage speed within 1 % (docs/model.md §10),
+    and 20 dB above the local envelope floor; its second harmonic too."""
     x, fc = _run([_defect("outer_race")])
     f, env = envelope_spectrum(x, FS, (4000, 20000))
     for q in (1, 2):
@@ -126,9 +126,9 @@ def test_impacts_grow_with_width_and_depth():
     (depth 1 -> 2 um) and 1.85 +- 0.002 (2 -> 4 um): these are converged statistics, and
     10 % leaves room for the numerics while a change of the impact physics (a contact law
     or a geometry term off by a power) moves them more. Each must also stay below what the
-    static geometry would give (O9: the drop grows as w^2, ratios 6.25 and 4; a depth ratio
-    of 2): at 530 Hz the ball crosses a 1 mm gap in 44 us, too short to fall the whole
-    drop, so the level grows less than the geometry."""
+    static geometry would give (docs/model.md §10: the drop grows as w^2, ratios 6.25 and
+    4; a depth ratio of 2): at 530 Hz the ball crosses a 1 mm gap in 44 us, too short to
+    fall the whole drop, so the level grows less than the geometry."""
     widths = [_impact_level(_run([_defect("outer_race", w)], 0.05)[0]) for w in (0.2, 0.5, 1.0)]
     depths = [
         _impact_level(
@@ -149,7 +149,7 @@ def test_impacts_grow_with_width_and_depth():
 def test_zero_size_defect_is_the_healthy_signal(healthy):
     """Zero width (or depth) leaves the kernel arrays healthy, so the record is the healthy
     one to the last bit. (The limit w -> 0 with edge elements is *not* healthy: the Hertz
-    constant of a small edge circle is well below the race's; README, Fault models.)"""
+    constant of a small edge circle is well below the race's; docs/validation.md, Known limits.)"""
     x0, _ = _run([_defect("outer_race", 0.0)])
     np.testing.assert_array_equal(x0, healthy[0])
     x1, _ = _run([_defect("inner_race", 1.0, depth_um=0.0)])
@@ -169,12 +169,13 @@ def _paper(name, duration):
 def test_paper_unbalance_roughness_case():
     """configs/paper_unbalance_roughness.yaml (50 ms): the 1x line at 530 Hz within one bin
     (20 Hz) at 18 m/s^2 within 10 % (5 seeds of the roughness: 17.8-18.1; the linear 2-DOF
-    estimate of a 100 N unbalance on this support is 19.7 m/s^2, O8), energy in 8-10 kHz
+    estimate of a 100 N unbalance on this support is 19.7 m/s^2, docs/model.md §9), energy
+    in 8-10 kHz
     (at least 10 % of the signal's power: the ring-on-support resonance at 8.5 kHz rings;
     5 seeds: 15.5-21.9 %), and peaks between 3 and 20 km/s^2: half the smallest and twice
     the largest of 5 seeds (6.0-10.1 km/s^2, the roughness realisation sets them). The
-    paper reports peaks of about 1500 m/s^2: this model's are 4-7 times higher (README,
-    Validation), a known difference this test pins rather than hides."""
+    paper reports peaks of about 1500 m/s^2: this model's are 4-7 times higher
+    (docs/validation.md), a known difference this test pins rather than hides."""
     sc, r = _paper("paper_unbalance_roughness", 0.05)
     assert r.label["fault_type"] == "outer+unbalance"
     assert r.label["fault_detail"] == "roughness+unbalance"
@@ -193,7 +194,7 @@ def test_paper_local_defect_case():
     """configs/paper_local_defect.yaml (50 ms): bursts every 1/BPFO = 0.43 ms that have not
     died out when the next arrives (the envelope's minimum between bursts stays above 10 %
     of its mean, the paper's Fig. 11), and an envelope line at Z x simulated cage speed
-    within 1 % (2352 Hz less slip; the paper's 2384 Hz needs a contact angle, O2)."""
+    within 1 % (2352 Hz less slip; the paper's 2384 Hz needs a contact angle, docs/model.md §2)."""
     sc, r = _paper("paper_local_defect", 0.05)
     assert r.label["fault_type"] == "outer+unbalance"
     x = r.signals["outer_ring.accel_y"]

@@ -344,7 +344,7 @@ def test_static_start_balances_the_kernel_forces(model):
     damping and traction, which act at the start because the balls' kinematic velocities
     have a small normal component on the offset rings), each ball's radial acceleration is
     the centripetal one the start gives it, ``-(F_c + m g . e) / m + g . e = -r_m omega_c^2``
-    (F_c = m_b r_m omega_c^2 on the kinematic orbit, O7), to 1e-6 (the static solver's
+    (F_c = m_b r_m omega_c^2 on the kinematic orbit, docs/model.md §5), to 1e-6 (the static solver's
     residual is ~1e-9 N on contacts of ~50 N), and the rings' accelerations vanish to 1e-6
     of F / m."""
     lay, g = model.layout, model.geometry
@@ -419,8 +419,8 @@ def test_start_is_on_the_kinematic_orbit(model):
     ``omega_s r_i / (r_i + r_o)`` on the races' own radii (216.41 Hz at 530 Hz; the
     catalogue FTF 216.46 Hz uses dm and Dw, which the 5 um play shifts by 2.4e-4), each
     ball moving forwards (the shaft's sense) at ``omega_c r`` along its orbit and spinning
-    at ``-omega_c r / r_b`` (against the orbit, O7); the inner ring at the shaft speed. To
-    rounding: the start is arithmetic."""
+    at ``-omega_c r / r_b`` (against the orbit, docs/model.md §2); the inner ring at the
+    shaft speed. To rounding: the start is arithmetic."""
     lay, g = model.layout, model.geometry
     y0 = model.y0
     w_c = y0[lay.vel(CAGE, 2)]

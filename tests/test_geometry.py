@@ -16,7 +16,8 @@ from bearing_cli.geometry import (
 
 
 def test_kinematic_formulas_6003():
-    """FTF/BPFO/BPFI/BSF against the closed forms of O2, evaluated independently here.
+    """FTF/BPFO/BPFI/BSF against the closed forms (Harris & Kotzalas; docs/model.md §2),
+    evaluated independently here.
     Tolerance 1e-9 relative: the same arithmetic, only rounding differs."""
     g = lookup_bearing("6003")
     fs = 530.0
@@ -27,7 +28,7 @@ def test_kinematic_formulas_6003():
     assert f.bpfo == pytest.approx(10 * ftf, rel=1e-9)
     assert f.bpfi == pytest.approx(10 * (fs - ftf), rel=1e-9)
     assert f.bsf == pytest.approx(fs * 26.0 / (2 * 4.7625) * (1 - gamma**2), rel=1e-9)
-    # O2's table (2 decimals printed): 216.46, 2164.59, 3135.41, 1398.18 Hz
+    # the reference values (2 decimals, docs/model.md §2): 216.46, 2164.59, 3135.41, 1398.18 Hz
     assert (f.ftf, f.bpfo, f.bpfi, f.bsf) == pytest.approx(
         (216.46, 2164.59, 3135.41, 1398.18), abs=0.006
     )
@@ -35,7 +36,7 @@ def test_kinematic_formulas_6003():
 
 def test_cwru_multipliers_6205():
     """The CWRU rig's published multipliers for the 6205-2RS: BPFI 5.4152, BPFO 3.5848,
-    FTF 0.39828 and 'BSF' 4.7135, which is 2 x BSF (O2). Tolerance 1e-4 relative: CWRU
+    FTF 0.39828 and 'BSF' 4.7135, which is 2 x BSF (docs/model.md §2). Tolerance 1e-4 relative: CWRU
     rounds to 5 significant digits (its FTF is off by 7.5e-5)."""
     orders = kinematic_frequencies(lookup_bearing("6205-2RS"), 29.95).orders
     assert orders["bpfi"] == pytest.approx(5.4152, rel=1e-4)
@@ -90,8 +91,8 @@ def test_masses_against_o1(name, bore, outer, z, dw, dm, catalogue, ball_o1, rin
     assert m.outer_ring.mass_kg == pytest.approx(rings_o1[1], rel=0.015)
 
 
-def test_centrifugal_force_o7():
-    """O7: F_c = m_b (dm/2) omega_c^2 = 10.68 N for the 6003 at 530 Hz (1 %)."""
+def test_centrifugal_force_closed_form():
+    """F_c = m_b (dm/2) omega_c^2 = 10.68 N for the 6003 at 530 Hz (1 %; docs/model.md §5)."""
     g = lookup_bearing("6003")
     assert centrifugal_force_n(g, kinematic_frequencies(g, 530).ftf) == pytest.approx(
         10.68, rel=0.01

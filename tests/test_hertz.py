@@ -6,7 +6,8 @@ import pytest
 from bearing_cli.geometry import BearingGeometry, lookup_bearing
 from bearing_cli.hertz import hertz_constant, race_curvature, series_constant
 
-# Harris's 209 example (O3): Dw 12.7 mm, dm 65 mm, Z 9, fi = fo = 0.52, Pd 15 um.
+# Harris's 209 example (Harris & Kotzalas; also used by Hamrock): Dw 12.7 mm, dm 65 mm,
+# Z 9, fi = fo = 0.52, Pd 15 um.
 HARRIS_209 = BearingGeometry(
     name="209",
     n_balls=9,
@@ -30,8 +31,9 @@ CASES = [
 
 @pytest.mark.parametrize("g, k_in, k_out, k_n, k_bh", CASES, ids=lambda v: getattr(v, "name", ""))
 def test_exact_hertz_constants(g, k_in, k_out, k_n, k_bh):
-    """Exact elliptic solution within 0.5 % of O3 (O3 prints 4 digits: 0.05 % rounding;
-    0.5 % is the tolerance O3 sets for a method that claims to be exact)."""
+    """Exact elliptic solution within 0.5 % of the reference values (docs/model.md §3,
+    computed independently and given to 4 digits: 0.05 % rounding; 0.5 % is the tolerance
+    for a method that claims to be exact)."""
     ki, ko = hertz_constant(g, "inner"), hertz_constant(g, "outer")
     assert ki == pytest.approx(k_in, rel=5e-3)
     assert ko == pytest.approx(k_out, rel=5e-3)
@@ -40,8 +42,9 @@ def test_exact_hertz_constants(g, k_in, k_out, k_n, k_bh):
 
 @pytest.mark.parametrize("g, k_in, k_out, k_n, k_bh", CASES, ids=lambda v: getattr(v, "name", ""))
 def test_brewe_hamrock_within_two_percent(g, k_in, k_out, k_n, k_bh):
-    """Brewe-Hamrock 1977 within 2 % of the exact values (O3: it is off by up to +1.6 % on
-    the inner race), and of O3's own Brewe-Hamrock figure where one is given (0.5 %)."""
+    """Brewe-Hamrock 1977 within 2 % of the exact values (it is off by up to +1.6 % on
+    the inner race, docs/model.md §3), and of the reference Brewe-Hamrock figure where one
+    is given (0.5 %)."""
     for race, exact in (("inner", k_in), ("outer", k_out)):
         assert hertz_constant(g, race, "brewe-hamrock") == pytest.approx(exact, rel=0.02)
     if k_bh is not None:
@@ -49,8 +52,9 @@ def test_brewe_hamrock_within_two_percent(g, k_in, k_out, k_n, k_bh):
 
 
 def test_curvature_sums():
-    """Curvature sums and differences of O3 (6003: 0.5303 / 0.3787 1/mm, F 0.9391 /
-    0.8745; 209: 0.2018 / 0.1378, F 0.9400 / 0.9121), to O3's printed 1e-4."""
+    """Curvature sums and differences (Harris & Kotzalas; 6003: 0.5303 / 0.3787 1/mm, F 0.9391 /
+    0.8745; 209: 0.2018 / 0.1378, F 0.9400 / 0.9121), to the
+    reference values' printed 1e-4."""
     g = lookup_bearing("6003")
     ci, co = race_curvature(g, "inner"), race_curvature(g, "outer")
     assert ci.curvature_sum * 1e-3 == pytest.approx(0.5303, abs=1e-4)

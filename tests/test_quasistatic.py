@@ -21,7 +21,7 @@ def _zero_clearance(g):
 
 def test_stribeck_at_zero_clearance():
     """Z Q_max / F_r = 4.37 (Stribeck; NSK's catalogue) at zero clearance with a ball on
-    the load line, within 1 % (O4's tolerance; the discrete value is 4.38)."""
+    the load line, within 1 % (the discrete value is 4.38; docs/model.md §4)."""
     for load in (100.0, 500.0, 1000.0):
         s = radial_load_distribution(_zero_clearance(G6003), load)
         assert 10 * s.inner_contact_n.max() / load == pytest.approx(4.37, rel=0.01)
@@ -38,9 +38,9 @@ def test_stribeck_at_zero_clearance():
         (10, 1000, False, 22.12, 431.7),
     ],
 )
-def test_discrete_equilibrium_matches_o4(pd_um, load, on_line, delta_um, qmax):
-    """Ring approach and largest ball load against O4's independent discrete solver, same
-    K and Pd, no centrifugal force: 0.5 % (O4's tolerance; O4 prints 3-4 digits)."""
+def test_discrete_equilibrium_matches_reference_solver(pd_um, load, on_line, delta_um, qmax):
+    """Ring approach and largest ball load against an independent discrete solver's values,
+    same K and Pd, no centrifugal force: 0.5 % (they are given to 3-4 digits)."""
     s = radial_load_distribution(
         replace(G6003, clearance_m=pd_um * 1e-6), load, ball_on_load_line=on_line
     )
@@ -71,7 +71,7 @@ def _continuous_solution(g, load):
 @pytest.mark.parametrize("pd_um, load", [(10, 100), (10, 500), (10, 1000), (0, 500)])
 def test_load_zone_integral_with_clearance(pd_um, load):
     """Against the continuous load-zone integral (Harris ch. 7): delta_r within 2 %, Q_max
-    within 5 % with a ball on the load line (O4: the discrete and continuous forms differ by
+    within 5 % with a ball on the load line (the discrete and continuous forms differ by
     up to 1.1 % in delta_r; Q_max with few loaded balls deviates more)."""
     g = replace(G6003, clearance_m=pd_um * 1e-6)
     delta, qmax = _continuous_solution(g, load)
@@ -82,9 +82,9 @@ def test_load_zone_integral_with_clearance(pd_um, load):
 
 def test_deflection_scales_with_two_thirds_power():
     """At zero clearance the linearised problem is homogeneous: delta(1000 N) / delta(100 N)
-    = 10^(2/3) = 4.642 (O4). The solver uses the exact contact geometry (centre distances,
-    not delta cos psi), which adds a relative term of order delta_r / Dw (16 um / 4.76 mm
-    = 3e-3 at 1000 N): tolerance 1e-3."""
+    = 10^(2/3) = 4.642 (docs/model.md §4). The solver uses the exact contact geometry
+    (centre distances, not delta cos psi), which adds a relative term of order delta_r / Dw
+    (16 um / 4.76 mm = 3e-3 at 1000 N): tolerance 1e-3."""
     g = _zero_clearance(G6003)
     d100 = -radial_load_distribution(g, 100.0).inner_xy_m[1]
     d1000 = -radial_load_distribution(g, 1000.0).inner_xy_m[1]
@@ -92,8 +92,8 @@ def test_deflection_scales_with_two_thirds_power():
 
 
 def test_centrifugal_force_raises_outer_loads():
-    """O4/O7: at 530 Hz (cage 216.46 Hz) the centrifugal force raises delta_r at 100 N,
-    Pd = 0 from 3.49 to 3.88 um and Q_o,max from 43.8 to 56.6 N (1 %); unloaded balls keep
+    """At 530 Hz (cage 216.46 Hz) the centrifugal force (docs/model.md §4-5) raises delta_r
+    at 100 N, Pd = 0 from 3.49 to 3.88 um and Q_o,max from 43.8 to 56.6 N (1 %); unloaded balls keep
     Q_o = F_c = 10.68 N."""
     s = radial_load_distribution(_zero_clearance(G6003), 100.0, cage_speed_hz=216.46)
     assert -s.inner_xy_m[1] * 1e6 == pytest.approx(3.88, rel=0.01)

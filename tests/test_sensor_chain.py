@@ -128,9 +128,9 @@ def test_sensor_noise_is_white_at_the_configured_rms():
 
 def test_speed_channels_are_in_hertz():
     """``cage.speed_hz`` and ``ball0.spin_hz`` are rates in Hz (rad/s over 2 pi): the cage
-    turns at the kinematic FTF (216.46 Hz at 530 Hz, O2) and a ball spins at
-    ``-FTF dm / Dw`` absolute (-1181.7 Hz, O7: against the orbit), both within 1 % (the
-    traction slip of a few 1e-3, O9)."""
+    turns at the kinematic FTF (216.46 Hz at 530 Hz, docs/model.md §2) and a ball spins at
+    ``-FTF dm / Dw`` absolute (-1181.7 Hz, against the orbit), both within 1 % (the
+    traction slip of a few 1e-3)."""
     names = ["cage.speed_hz", "ball0.spin_hz"]
     r = simulate(make_scenario(sensor={"channels": names}))
     assert r.signals["cage.speed_hz"].mean() == pytest.approx(216.46, rel=0.01)

@@ -129,13 +129,13 @@ def test_kernel_table_interpolation_matches_the_analytic_profile():
     )
 
 
-# --- O9 closed forms -------------------------------------------------------------------
+# --- sharp-edge gap closed forms (docs/model.md §10) ----------------------------------
 @pytest.mark.parametrize(
     "w_mm, outer_um, inner_um", [(0.2, 1.78, 2.57), (0.5, 11.1, 16.1), (1.0, 44.9, 64.8)]
 )
-def test_gap_drop_matches_oracle_table(w_mm, outer_um, inner_um):
-    """O9's table for the 6003, printed to 3 significant figures (half a unit of the last
-    digit is the tolerance)."""
+def test_gap_drop_matches_reference_table(w_mm, outer_um, inner_um):
+    """The reference table for the 6003 (docs/model.md §10), printed to 3 significant
+    figures (half a unit of the last digit is the tolerance)."""
     ro, ri, rb = G.outer_race_radius_m, G.inner_race_radius_m, G.ball_radius_m
     w = w_mm * 1e-3
     d_out = surfaces.race_gap_drop_m(ro, rb, w, "outer") * 1e6
@@ -185,8 +185,8 @@ def test_gap_too_wide_for_the_ball_is_refused():
         surfaces.race_gap_drop_m(G.outer_race_radius_m, G.ball_radius_m, 5e-3, "outer")
 
 
-def test_passage_time_matches_oracle():
-    """O9: 8.8 / 22 / 44 us at 576 Hz on the outer race (printed to 2 figures: 3 %)."""
+def test_passage_time_matches_reference():
+    """8.8 / 22 / 44 us at 576 Hz on the outer race (printed to 2 figures: 3 %)."""
     fc = 0.5 * 576 * (1 - G.gamma)
     for w, ref in ((0.2e-3, 8.8e-6), (0.5e-3, 22e-6), (1e-3, 44e-6)):
         t = surfaces.gap_passage_time_s(w, G.outer_race_radius_m, 2 * np.pi * fc)

@@ -14,7 +14,8 @@ reproducible number, and a threshold set against it flips when the last bit of t
 numerics changes. So every spectrum here is the **mean amplitude spectrum over
 ``STARTS`` perturbed starts** (the same scenario with warm-ups 0.7 ms apart, i.e. a
 different point of the chaotic attractor at the start of the record), for the faulty and
-for the healthy bearing alike; frequencies come from the mean simulated cage speed (O2).
+for the healthy bearing alike; frequencies come from the mean simulated cage speed
+(docs/model.md §2).
 Each check returns *margins* (how far inside its threshold the statistic sits; > 1
 passes). ``scripts/waviness_margins.py`` runs every check over 5 disjoint sets of starts;
 the smallest margins it printed (on this 2-core VM, shared) are quoted in each docstring.
@@ -46,7 +47,7 @@ CHANNEL = "outer_ring.accel_y"
 @lru_cache(maxsize=64)
 def _mean_spectrum(faults_key: tuple, start_set: int):
     """Mean amplitude spectrum of ``CHANNEL`` over the starts of ``start_set``, the mean
-    cage speed and the mean ball-0 spin relative to the cage (O7: |spin| + f_c)."""
+    cage speed and the mean ball-0 spin relative to the cage (|spin| + f_c, docs/model.md §2)."""
     faults = [dict(f) for f in faults_key]
     spectra, cage, spin = [], [], []
     for r in range(STARTS):
@@ -114,8 +115,8 @@ def inner_margins(order, start_set=0):
     """Inner race, order k at 0.5 um: every added line (10 x healthy, > 1 m/s^2, below
     40 kHz) lies within 1.5 bins of |n k f_s - q Z f_c| (|n| <= 6: the harmonics the Hertz
     nonlinearity makes) or of a cage-rate sideband (+-m f_c, |m| <= 3) of one; sidebands
-    stay 20 dB under the strongest line; O6's rule line (k = 11: k f_s - Z f_c = 3665 Hz,
-    k = 7: k f_s + Z f_c = 5875 Hz) is among the added lines."""
+    stay 20 dB under the strongest line; the rule's line (Wardle 1988; k = 11:
+    k f_s - Z f_c = 3665 Hz, k = 7: k f_s + Z f_c = 5875 Hz) is among the added lines."""
     faults = [{"kind": "waviness", "surface": "inner_race", "amplitude_um": 0.5, "order": order}]
     f, s, healthy, fc, _ = _spectra(faults, start_set)
     tol = 1.5 * f[1]
@@ -163,7 +164,8 @@ def outer_lattice_margins(order, amplitude_um, start_set=0):
 def ball_even_margins(order, start_set=0):
     """Ball 0, even order k at 0.2 um: every added line below 12 kHz (10 x healthy,
     > 0.3 m/s^2) lies within one bin of |n k f_b + m f_c| (n = 1, 2, |m| <= 30), and the
-    strongest on k f_b or k f_b +- f_c (1.5 bins; O6 lists k f_b -+ f_c for k = 2 and 4;
+    strongest on k f_b or k f_b +- f_c (1.5 bins; the rule gives k f_b -+ f_c for k = 2 and
+    4, docs/model.md §8;
     f_b: simulated spin relative to the cage)."""
     faults = [
         {
