@@ -59,7 +59,7 @@ K = "bearing_cli/kernel.py"
 INTEG = "bearing_cli/integrator.py"
 SIM = "bearing_cli/simulation.py"
 QS = "bearing_cli/quasistatic.py"
-FAULTS = "bearing_cli/faults.py"
+FAULTS = "bearing_cli/faults/local_defect.py"
 STORE = "bearing_cli/store.py"
 RUNNER = "bearing_cli/runner.py"
 IDENT = "bearing_cli/identity.py"
@@ -282,37 +282,38 @@ MUTANTS: tuple[Mutant, ...] = (
     Mutant(
         "faults.width_halved",
         FAULTS,
-        "                f.width_mm * 1e-3,\n                re,\n",
-        "                f.width_mm * 0.5e-3,\n                re,\n",
+        "            self.width_mm * 1e-3,\n            re,\n",
+        "            self.width_mm * 0.5e-3,\n            re,\n",
         ("tests/test_faults.py::test_kernel_race_contact_vanishes_over_the_gap_window",),
     ),
     Mutant(
         "faults.depth_halved",
         FAULTS,
-        "depth = THROUGH_DEPTH_M if f.depth_um is None else f.depth_um * 1e-6",
-        "depth = THROUGH_DEPTH_M if f.depth_um is None else f.depth_um * 0.5e-6",
+        "depth = THROUGH_DEPTH_M if self.depth_um is None else self.depth_um * 1e-6",
+        "depth = THROUGH_DEPTH_M if self.depth_um is None else self.depth_um * 0.5e-6",
         ("tests/test_faults.py::test_gap_floor_sits_at_the_configured_depth",),
     ),
     Mutant(
         "faults.edge_radius_doubled",
         FAULTS,
-        "            re = f.edge_radius_mm * 1e-3\n            centre",
-        "            re = f.edge_radius_mm * 2e-3\n            centre",
+        "        re = self.edge_radius_mm * 1e-3\n        centre",
+        "        re = self.edge_radius_mm * 2e-3\n        centre",
         ("tests/test_faults.py::test_kernel_drop_converges_to_o9_as_edges_sharpen",),
     ),
     Mutant(
         "faults.position_offset",
         FAULTS,
-        "            centre = math.radians(f.position_deg)\n            elements",
-        "            centre = math.radians(f.position_deg + 1.0)\n            elements",
+        "        centre = math.radians(self.position_deg)\n        elements",
+        "        centre = math.radians(self.position_deg + 1.0)\n        elements",
         ("tests/test_faults.py::test_gap_and_edge_arrays",),
     ),
     Mutant(
         "faults.ball_index_next_ball",
         FAULTS,
-        "                surface = 2 + f.ball_index\n                body = 3 + f.ball_index\n",
-        "                surface = 2 + (f.ball_index + 1) % z\n"
-        "                body = 3 + (f.ball_index + 1) % z\n",
+        "            surface = FIRST_BALL + self.ball_index\n"
+        "            body = FIRST_BALL_BODY + self.ball_index\n",
+        "            surface = FIRST_BALL + (self.ball_index + 1) % g.n_balls\n"
+        "            body = FIRST_BALL_BODY + (self.ball_index + 1) % g.n_balls\n",
         ("tests/test_faults.py::test_gap_and_edge_arrays",),
     ),
     # --- the sensor chain ----------------------------------------------------------------

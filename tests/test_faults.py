@@ -372,7 +372,6 @@ def test_profile_arrays_reproduce_the_requested_profile():
     np.testing.assert_allclose(
         a.profile_slope_m_rad[0], surfaces.profile_slope(prof, theta), rtol=0, atol=1e-18
     )
-    assert a.need_angles
 
 
 def test_profiles_on_every_ball_differ_between_balls():

@@ -1,0 +1,221 @@
+"""``local_defect``: a gap in a surface with rounded edges (the paper's second model).
+
+A ball entering the gap loses the surface and meets the circles rounding its edges (the
+kernel's edge elements); that contact is Hertzian with the circle's curvature, so entry
+and exit impacts come from geometry. The sharp-edge closed forms (how deep a ball sinks
+into a gap) are in ``surfaces.py``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, ClassVar, Literal
+
+from pydantic import Field, model_validator
+
+from .. import surfaces
+from ..geometry import BearingGeometry
+from ..hertz import ContactCurvature, hertz_constant_exact
+from ..layout import FIRST_BALL, FIRST_BALL_BODY, INNER_RING, OUTER_RING
+from .base import RACE_ROW, CheckContext, Fault, surface_radius
+
+if TYPE_CHECKING:
+    from .arrays import FaultArraysBuilder
+    from .labels import LabelParts
+
+# Depth given to a gap without ``depth_um``: far beyond any drop (O9: 65 um for a 1 mm gap
+# on the 6003's inner race), so its bottom is never touched.
+THROUGH_DEPTH_M = 1e-3
+
+
+def _groove_ratio(g: BearingGeometry, race: str) -> float:
+    return g.outer_groove_ratio if race == "outer" else g.inner_groove_ratio
+
+
+def edge_hertz_constant(
+    g: BearingGeometry, edge_radius_m: float, surface: str, race: str | None = None
+) -> float:
+    """``K`` (N/m^1.5) of a fault element of radius ``re`` (exact Hertz, ``hertz.py``).
+
+    * race element (``surface`` outer_race / inner_race): the ball (``2/Dw`` both ways) on a
+      convex circle ``1/re`` in the rolling direction, with the groove's transverse
+      curvature ``-1/(f Dw)`` of that race;
+    * ball element (``surface`` ball) on ``race``: the element (``1/re`` rolling, the
+      ball's ``2/Dw`` transverse) on the race (``+1/R_i`` convex inner, ``-1/R_o``
+      concave outer, groove ``-1/(f Dw)`` transverse).
+    """
+    dw = g.ball_diameter_m
+    if surface in ("outer_race", "inner_race"):
+        r = "outer" if surface == "outer_race" else "inner"
+        curv = ContactCurvature(
+            2.0 / dw, 2.0 / dw, 1.0 / edge_radius_m, -1.0 / (_groove_ratio(g, r) * dw)
+        )
+    else:
+        rho_21 = 1.0 / g.inner_race_radius_m if race == "inner" else -1.0 / g.outer_race_radius_m
+        curv = ContactCurvature(
+            1.0 / edge_radius_m, 2.0 / dw, rho_21, -1.0 / (_groove_ratio(g, race) * dw)
+        )
+    return hertz_constant_exact(curv, g.young_modulus_pa, g.poisson_ratio)
+
+
+def defect_drop_m(g: BearingGeometry, surface: str, width_m: float) -> float:
+    """How deep the mating body reaches into a sharp-edged gap (O9 drop): the ball centre's
+    drop for a race gap; for a ball gap the larger of the two races' reach."""
+    rb = g.ball_radius_m
+    if surface == "outer_race":
+        return surfaces.race_gap_drop_m(g.outer_race_radius_m, rb, width_m, "outer")
+    if surface == "inner_race":
+        return surfaces.race_gap_drop_m(g.inner_race_radius_m, rb, width_m, "inner")
+    return max(
+        surfaces.ball_gap_drop_m(rb, g.outer_race_radius_m, width_m, "outer"),
+        surfaces.ball_gap_drop_m(rb, g.inner_race_radius_m, width_m, "inner"),
+    )
+
+
+class LocalDefect(Fault):
+    """A gap in a surface with rounded edges (the paper's second fault model)."""
+
+    label_detail: ClassVar[str] = "local"
+
+    kind: Literal["local_defect"]
+    position_deg: float = Field(
+        270.0,
+        allow_inf_nan=False,
+        description="centre of the gap, degrees from +x in the surface's frame",
+    )
+    width_mm: float = Field(ge=0, allow_inf_nan=False, description="arc length of the gap, mm")
+    depth_um: float | None = Field(
+        None,
+        ge=0,
+        allow_inf_nan=False,
+        description="depth of the gap, um; omit for a gap whose bottom is never touched",
+    )
+    edge_radius_mm: float = Field(
+        0.05,
+        ge=1e-4,
+        le=1.0,
+        allow_inf_nan=False,
+        description="radius of the circular fault elements rounding each edge, mm",
+    )
+    n_edge_elements: int = Field(
+        1, ge=1, le=8, description="fault elements per edge, stacked down the gap's wall"
+    )
+
+    @model_validator(mode="after")
+    def _defect(self):
+        if self.surface == "ball" and self.ball_index is None:
+            raise ValueError("a local defect on a ball needs ball_index")
+        if (
+            self.depth_um is not None
+            and self.depth_um > 0
+            and self.width_mm > 0
+            and (self.edge_radius_mm * 1e3 > self.depth_um)
+        ):
+            raise ValueError(
+                f"edge_radius_mm: a {self.edge_radius_mm:g} mm rounded edge needs a wall at"
+                f" least that high, but the gap is {self.depth_um:g} um deep; use"
+                f" edge_radius_mm <= {self.depth_um * 1e-3:g} or omit depth_um"
+            )
+        return self
+
+    def is_active(self) -> bool:
+        return not (self.width_mm == 0.0 or self.depth_um == 0.0)
+
+    # --- checks ---------------------------------------------------------------------------
+    def errors(self, index: int, ctx: CheckContext) -> list[tuple[str, str]]:
+        """The gap must fit on its surface, be bridged by the ball, be no deeper than the
+        ball reaches, have edges that fit, and not overlap another gap."""
+        if self.width_mm <= 0:
+            return []
+        g = ctx.geometry
+        radius = surface_radius(g, self.surface)
+        w = self.width_mm * 1e-3
+        circumference = 2 * math.pi * radius
+        if w >= circumference:
+            return [
+                (
+                    "width_mm",
+                    f"a {self.width_mm:g} mm gap is wider than the {self.surface_name} itself"
+                    f" ({circumference * 1e3:.3f} mm round)",
+                )
+            ]
+        try:
+            drop = defect_drop_m(g, self.surface, w)
+        except ValueError:
+            return [("width_mm", self._unbridgeable(g, radius))]
+        errors = []
+        if self.depth_um is not None and self.depth_um * 1e-6 > drop:
+            errors.append(("depth_um", self._too_deep(drop)))
+        re = self.edge_radius_mm * 1e-3
+        rho_e = radius + (re if self.surface == "outer_race" else -re)
+        if rho_e <= re:
+            message = f"{self.edge_radius_mm:g} mm does not fit on the {self.surface_name}"
+            return [*errors, ("edge_radius_mm", message)]
+        half = w / (2 * radius) + math.asin(re / rho_e)
+        centre = math.radians(self.position_deg)
+        for j in ctx.claim_arc((self.surface, self.ball_index), index, centre, half):
+            errors.append(
+                (
+                    "position_deg",
+                    f"this gap overlaps the gap of faults.{j} on the {self.surface_name}",
+                )
+            )
+        return errors
+
+    def _unbridgeable(self, g: BearingGeometry, radius: float) -> str:
+        limit = (
+            2 * radius * math.asin(g.ball_radius_m / radius)
+            if self.surface != "ball"
+            else math.pi * g.ball_radius_m
+        )
+        return (
+            f"a {self.width_mm:g} mm gap on the {self.surface_name} is wider than the ball"
+            f" can bridge (at most {limit * 1e3:.3f} mm): the ball would"
+            " fall in and meet the gap's walls, which are not modelled"
+        )
+
+    def _too_deep(self, drop: float) -> str:
+        return (
+            f"{self.depth_um:g} um is deeper than the ball can reach in a {self.width_mm:g}"
+            f" mm gap on the {self.surface_name}: resting on both edges it sinks only"
+            f" {drop * 1e6:.2f} um (sharp-edge geometry), so it never touches a deeper"
+            " bottom"
+            f" and the depth changes nothing; give depth_um <= {drop * 1e6:.2f}, or"
+            " leave it out for a gap whose bottom is never touched"
+        )
+
+    # --- kernel arrays and label ------------------------------------------------------------
+    def add_arrays(self, arrays: FaultArraysBuilder, index: int) -> None:
+        """One gap row (the window where the surface is missing) and the edge elements on
+        the body carrying the surface, gated by that row."""
+        g = arrays.geometry
+        radius = surface_radius(g, self.surface)
+        re = self.edge_radius_mm * 1e-3
+        centre = math.radians(self.position_deg)
+        elements, half = surfaces.edge_elements(
+            radius,
+            centre,
+            self.width_mm * 1e-3,
+            re,
+            material_outside=(self.surface == "outer_race"),
+            per_edge=self.n_edge_elements,
+        )
+        depth = THROUGH_DEPTH_M if self.depth_um is None else self.depth_um * 1e-6
+        if self.surface == "ball":
+            surface = FIRST_BALL + self.ball_index
+            body = FIRST_BALL_BODY + self.ball_index
+            k_out = edge_hertz_constant(g, re, "ball", "outer")
+            k_in = edge_hertz_constant(g, re, "ball", "inner")
+        else:
+            surface = RACE_ROW[self.surface]
+            body = OUTER_RING if self.surface == "outer_race" else INNER_RING
+            k_out = k_in = edge_hertz_constant(g, re, self.surface)
+        gap_row = arrays.add_gap(surface, centre, half, depth)
+        for e in elements:
+            arrays.add_edge(body, e, k_out, gap_row, k_in)
+
+    def add_label(self, label: LabelParts) -> None:
+        label.size_mm = max(label.size_mm, self.width_mm)
+        # a gap whose bottom is never touched marks the depth -1 (the entries' order decides
+        # between such a gap and a later one of finite depth)
+        label.depth_um = -1.0 if self.depth_um is None else max(label.depth_um, self.depth_um)
