@@ -23,8 +23,9 @@ if TYPE_CHECKING:
     from .arrays import FaultArraysBuilder
     from .labels import LabelParts
 
-# Depth given to a gap without ``depth_um``: far beyond any drop (O9: 65 um for a 1 mm gap
-# on the 6003's inner race), so its bottom is never touched.
+# Depth given to a gap without ``depth_um``: far beyond any drop (the sharp-edge drop,
+# docs/model.md §10, is 65 um for a 1 mm gap on the 6003's inner race), so its bottom is
+# never touched.
 THROUGH_DEPTH_M = 1e-3
 
 
@@ -59,8 +60,8 @@ def edge_hertz_constant(
 
 
 def defect_drop_m(g: BearingGeometry, surface: str, width_m: float) -> float:
-    """How deep the mating body reaches into a sharp-edged gap (O9 drop): the ball centre's
-    drop for a race gap; for a ball gap the larger of the two races' reach."""
+    """How deep the mating body reaches into a sharp-edged gap (docs/model.md §10): the
+    ball centre's drop for a race gap; for a ball gap the larger of the two races' reach."""
     rb = g.ball_radius_m
     if surface == "outer_race":
         return surfaces.race_gap_drop_m(g.outer_race_radius_m, rb, width_m, "outer")
