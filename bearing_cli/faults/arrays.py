@@ -14,6 +14,7 @@ import numpy as np
 
 from .. import surfaces
 from ..geometry import BearingGeometry
+from ..layout import FIRST_BALL
 from .checks import check_faults
 
 PROFILE_TABLE_SIZE = 4096  # the largest table
@@ -74,7 +75,7 @@ class FaultArraysBuilder:
         self.geometry = geometry
         self.seed = seed
         self.table_size = table_size
-        n_surfaces = 2 + geometry.n_balls
+        n_surfaces = FIRST_BALL + geometry.n_balls  # the races, then every ball
         self._value = np.zeros((n_surfaces, table_size))
         self._slope = np.zeros((n_surfaces, table_size))
         self._profile_on = np.zeros(n_surfaces, dtype=np.int64)
