@@ -25,8 +25,8 @@ _API = {
     "build_model": "bearing_cli.simulation",
     "SimulationResult": "bearing_cli.result",
     "SimulationError": "bearing_cli.result",
-    "load": "bearing_cli.store",
-    "open_dataset": "bearing_cli.store",
+    "load": "bearing_cli.dataset.reader",
+    "open_dataset": "bearing_cli.dataset.reader",
     "kinematic_frequencies": "bearing_cli.geometry",
     "lookup_bearing": "bearing_cli.geometry",
 }

@@ -88,19 +88,20 @@ def simulate(
     force: bool = typer.Option(False, "--force", help="overwrite an existing output file"),
 ):
     """Simulate one scenario and write its signals, label and metadata to HDF5."""
-    from . import store
+    from . import dataset
     from .result import SimulationError
+    from .runner import write_simulation
     from .scenario import ScenarioError, read_scenario
     from .simulation import simulate as run_simulation
 
     with contextlib.ExitStack() as stack:
         try:
             scenario, text = read_scenario(config)
-            store.check_writable(output, overwrite=force)
+            dataset.check_writable(output, overwrite=force)
             # held from before the simulation to the rename: a running sweep (or another
             # simulate) on the same output makes this one stop at once, not at the end
-            stack.enter_context(store.OutputLock(output))
-        except (ScenarioError, store.StoreError) as exc:
+            stack.enter_context(dataset.OutputLock(output))
+        except (ScenarioError, dataset.StoreError) as exc:
             fail(str(exc))
         try:
             with _progress(f"simulating {scenario.simulation.duration_s:g} s") as report:
@@ -110,8 +111,8 @@ def simulate(
         except SimulationError as exc:
             fail(f"{config}: {exc}", EXIT_FAILED_RUNS)
         try:
-            store.write_simulation(output, result, command=" ".join(["bearing", *sys.argv[1:]]))
-        except (store.StoreError, OSError) as exc:
+            write_simulation(output, result, command=" ".join(["bearing", *sys.argv[1:]]))
+        except (dataset.StoreError, OSError) as exc:
             fail(f"{output}: cannot write the dataset: {exc}")
     d = result.diagnostics
     typer.echo(

@@ -56,7 +56,8 @@ def _dry_run(plan, output: Path | None, n_jobs: int) -> None:
     from joblib import cpu_count
     from rich.table import Table
 
-    from . import shards, store
+    from .dataset import shards
+    from .dataset.status import DONE, ERROR
 
     stored: dict = {}
     if output is not None and output.exists():
@@ -82,9 +83,7 @@ def _dry_run(plan, output: Path | None, n_jobs: int) -> None:
     console.print(table)
     simulated = sum(r.simulated_s for r in plan.runs)
     todo = [
-        r
-        for r in plan.runs
-        if r.run_id not in stored or stored[r.run_id].record.status == store.ERROR
+        r for r in plan.runs if r.run_id not in stored or stored[r.run_id].record.status == ERROR
     ]
     todo_s = sum(r.simulated_s for r in todo)
     samples = sum(
@@ -92,7 +91,7 @@ def _dry_run(plan, output: Path | None, n_jobs: int) -> None:
         * len(r.resolved["sensor"]["channels"])
         for r in plan.runs
     )
-    done = [s.record for s in stored.values() if s.record.status == store.DONE]
+    done = [s.record for s in stored.values() if s.record.status == DONE]
     rate, basis = DEFAULT_WALL_PER_SIMULATED_S, "default rate"
     if done:
         by_id = {r.run_id: r for r in plan.runs}
@@ -166,7 +165,7 @@ def _register_sweep(app: typer.Typer) -> None:
         Runs already stored are kept, new or changed ones simulated, runs no longer in the
         config removed. Exit 0 all done, 1 some runs failed, 2 bad input.
         """
-        from . import store
+        from .dataset.safety import StoreError, check_writable, parts_dir
         from .runner import run_sweep
 
         plan = _load_plan(config)
@@ -174,8 +173,8 @@ def _register_sweep(app: typer.Typer) -> None:
             _fail("give the dataset to write with -o/--output")
         if output is not None:
             try:
-                store.check_writable(output, update=True)
-            except store.StoreError as exc:
+                check_writable(output, update=True)
+            except StoreError as exc:
                 _fail(str(exc))
         if jobs == 0:
             _fail("-j/--jobs must be a number of workers (or -1 for all cores), not 0")
@@ -196,11 +195,11 @@ def _register_sweep(app: typer.Typer) -> None:
                 backend=workers,
                 shard_size=shard_size,
             )
-        except store.StoreError as exc:
+        except StoreError as exc:
             _fail(str(exc))
         except KeyboardInterrupt:
             typer.echo(
-                f"interrupted: the finished runs are kept in {store.parts_dir(output)};"
+                f"interrupted: the finished runs are kept in {parts_dir(output)};"
                 " run the same command again to resume",
                 err=True,
             )
@@ -267,11 +266,13 @@ def _register_readers(app: typer.Typer) -> None:
         """Show the runs, labels, swept parameters and provenance of a dataset."""
         from rich.table import Table
 
-        from . import store
+        from .dataset.reader import open_dataset
+        from .dataset.safety import StoreError
+        from .dataset.status import DONE
 
         try:
-            ds = store.open_dataset(dataset)
-        except store.StoreError as exc:
+            ds = open_dataset(dataset)
+        except StoreError as exc:
             _fail(str(exc))
         except OSError as exc:
             _fail(f"{dataset}: cannot read: {exc}")
@@ -328,7 +329,7 @@ def _register_readers(app: typer.Typer) -> None:
         console.print(table)
         if len(rows) < len(runs):
             console.print(f"... {len(runs) - len(rows)} more (--all lists them)")
-        bad = runs[runs["status"] != store.DONE]
+        bad = runs[runs["status"] != DONE]
         for _, r in bad.iterrows():
             console.print(f"[red]{r['recording_id']} {r['status']}[/red]: {r['error']}")
         ds.close()
@@ -336,7 +337,7 @@ def _register_readers(app: typer.Typer) -> None:
 
 def _print_shards(console, dataset: Path) -> None:
     """The shard files of a sharded dataset (nothing for a one-file dataset)."""
-    from . import shards
+    from .dataset import shards
 
     if shards.is_index(dataset):
         index = shards.read_index(dataset)

@@ -119,6 +119,7 @@ def features(
     recompute: bool = typer.Option(False, "--recompute", help="ignore stored features"),
 ):
     """Features of every run and channel of a dataset, as a training table."""
+    from .dataset import LockedError
     from .features.table import (
         TABLE_SUFFIXES,
         FeatureError,
@@ -126,7 +127,6 @@ def features(
         read_table,
         tune_malloc,
     )
-    from .store import LockedError
 
     tune_malloc()  # this process is ours: keep its temporaries in the heap
     damaged: dict[str, str] = {}

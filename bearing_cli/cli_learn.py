@@ -33,7 +33,7 @@ def import_cwru(
 
     Files are identified by content (the sha256 bearing-datasets pins), not by name.
     """
-    from . import store
+    from . import dataset
     from .realdata import CwruError, read_cwru, read_pins, write_dataset
 
     try:
@@ -41,8 +41,8 @@ def import_cwru(
     except CwruError as exc:
         _fail(str(exc))
     try:
-        store.check_writable(output, overwrite=force)
-    except store.StoreError as exc:
+        dataset.check_writable(output, overwrite=force)
+    except dataset.StoreError as exc:
         _fail(str(exc))
     recordings, seen = [], {}
     for f in files:
@@ -130,7 +130,7 @@ def evaluate_cmd(
     channel: str = typer.Option(None, "--channel", help="channel to classify"),
 ):
     """Classify every window of every recording; confusion matrix and accuracies."""
-    from . import store
+    from . import dataset
     from .features.table import FeatureError, open_checked
     from .learn.evaluate import evaluate_model, format_report
     from .learn.model import ModelError, load_model
@@ -143,7 +143,7 @@ def evaluate_cmd(
         if not is_built_dataset(data):
             open_checked(data).close()
         evaluation = evaluate_model(model, data, window_s, channel)
-    except (ModelError, FeatureError, store.StoreError) as exc:
+    except (ModelError, FeatureError, dataset.StoreError) as exc:
         _fail(str(exc))
     except ValueError as exc:
         _fail(f"{data}: {exc}")

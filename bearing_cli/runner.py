@@ -5,8 +5,8 @@
 backend (``backends``: joblib's local workers by default, or a Dask cluster) that
 streams their outcomes back, writes each one to its part file as soon as it arrives (the
 parent never holds more than a few runs), then publishes the dataset atomically: one
-file (``store``) or shards and an index (``shards``). Runs that no longer belong to the
-config are dropped.
+file (``dataset.assembly``) or shards and an index (``dataset.shards``). Runs that no
+longer belong to the config are dropped.
 
 A run whose simulation diverges (``SimulationError``) or that the model refuses
 (``ScenarioError`` from the quasi-static start) is stored with status ``failed``
@@ -26,15 +26,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
 
-from .sweep import Run, SweepPlan
+# ``dataset`` imports its modules when first used: the workers, which import this module
+# for ``simulate_run``, load neither h5py nor pandas
+from . import dataset
+from .dataset.status import DONE, ERROR, FAILED
+from .sweep import Run, SweepPlan, plan_from_scenario
 
 if TYPE_CHECKING:
-    from . import store
     from .backends import Backend, Task
-
-# Run statuses (the same strings as ``DONE`` ...). This module imports ``store`` (h5py,
-# pandas) only in the parent: workers import it for ``simulate_run`` and need neither.
-DONE, FAILED, ERROR = "done", "failed", "error"
 
 
 @dataclass
@@ -172,66 +171,53 @@ def _log(msg: str) -> None:
 
 
 class Layout(Protocol):
-    """How the runs of a dataset are stored: ``SingleFile`` or ``shards.ShardedOutput``."""
+    """How the runs of a dataset are stored: ``SingleFile`` or ``dataset.shards.ShardedOutput``."""
 
     output: Path
 
     def clean_temporaries(self) -> None: ...
-    def existing(self) -> dict[str, store.Source]: ...
-    def leftovers(self) -> dict[str, store.Source]: ...
+    def existing(self) -> dict[str, dataset.Source]: ...
+    def leftovers(self) -> dict[str, dataset.Source]: ...
     def state(self) -> dict | None: ...
     def matches(self, state: dict) -> bool: ...
-    def add(self, record: store.RunRecord, samples: dict) -> store.Source: ...
-    def publish(self, plan: SweepPlan, sources: dict[str, store.Source], command: str): ...
+    def add(self, record: dataset.RunRecord, samples: dict) -> dataset.Source: ...
+    def publish(self, plan: SweepPlan, sources: dict[str, dataset.Source], command: str): ...
 
 
 class SingleFile:
-    """The whole dataset in one file (``store``): a part per run, one assembly at the end.
-    Reads either layout, so that a sharded dataset can be turned into one file."""
+    """The whole dataset in one file (``dataset.assembly``): a part per run, one assembly
+    at the end. Reads either layout, so that a sharded dataset can be turned into one file."""
 
     def __init__(self, output: Path):
         self.output = output
 
     def clean_temporaries(self) -> None:
-        from . import shards
+        dataset.shards.clean_temporaries(self.output)
 
-        shards.clean_temporaries(self.output)
+    def existing(self) -> dict[str, dataset.Source]:
+        return dataset.shards.read_existing(self.output)
 
-    def existing(self) -> dict[str, store.Source]:
-        from . import shards
-
-        return shards.read_existing(self.output)
-
-    def leftovers(self) -> dict[str, store.Source]:
-        from . import shards
-
-        return shards.read_leftovers(self.output)
+    def leftovers(self) -> dict[str, dataset.Source]:
+        return dataset.shards.read_leftovers(self.output)
 
     def state(self) -> dict | None:
-        from . import shards
-
-        return shards.stored_state(self.output)
+        return dataset.shards.stored_state(self.output)
 
     def matches(self, state: dict) -> bool:
         return state["shard_size"] == 0
 
-    def add(self, record: store.RunRecord, samples: dict) -> store.Source:
-        from . import store
+    def add(self, record: dataset.RunRecord, samples: dict) -> dataset.Source:
+        return dataset.Source(dataset.write_part(self.output, record, samples), "run", record)
 
-        return store.Source(store.write_part(self.output, record, samples), "run", record)
-
-    def publish(self, plan: SweepPlan, sources: dict[str, store.Source], command: str) -> None:
-        from . import shards, store
-
-        store.assemble(self.output, plan, sources, command)
-        store.remove_parts(self.output)
-        shards.remove_unreferenced(self.output, keep=set())
+    def publish(self, plan: SweepPlan, sources: dict[str, dataset.Source], command: str) -> None:
+        dataset.assemble(self.output, plan, sources, command)
+        dataset.remove_parts(self.output)
+        dataset.shards.remove_unreferenced(self.output, keep=set())
 
 
 def output_layout(output: Path, shard_size: int | None) -> Layout:
     """``shard_size``: runs per shard (0: one file; None: the layout already on disk)."""
-    from . import shards
-
+    shards = dataset.shards
     if shard_size is None:
         shard_size = shards.read_index(output).shard_size if shards.is_index(output) else 0
     return shards.ShardedOutput(output, shard_size) if shard_size else SingleFile(output)
@@ -241,7 +227,7 @@ def output_layout(output: Path, shard_size: int | None) -> Layout:
 class _Work:
     """What an invocation finds: the runs it keeps and the runs it simulates."""
 
-    sources: dict[str, store.Source]  # run id -> where its stored result is
+    sources: dict[str, dataset.Source]  # run id -> where its stored result is
     todo: list[Run]
     failed_before: list[tuple[str, str, str]]
     removed: int
@@ -251,25 +237,23 @@ class _Work:
 def _find_work(plan: SweepPlan, layout: Layout, recompute: bool, retry_failed: bool) -> _Work:
     """Which runs of ``plan`` are stored (in the output or left by a killed invocation)
     and may be kept, and which must be simulated (call with the lock held)."""
-    from . import store
-
     try:
         existing = {} if recompute else layout.existing()
     except (OSError, KeyError, ValueError) as exc:
-        raise store.StoreError(
+        raise dataset.StoreError(
             f"{layout.output}: cannot read the runs of the existing dataset ({exc}); move it"
             " away, or rebuild it with --recompute"
         ) from None
     leftovers = {} if recompute else layout.leftovers()
     state = layout.state()
 
-    def reusable(src: store.Source | None) -> bool:
+    def reusable(src: dataset.Source | None) -> bool:
         if src is None:
             return False
         status = src.record.status
         return status == DONE or (status == FAILED and not retry_failed)
 
-    sources: dict[str, store.Source] = {}
+    sources: dict[str, dataset.Source] = {}
     todo: list[Run] = []
     for run in plan.runs:
         src = existing.get(run.run_id)
@@ -319,10 +303,9 @@ def run_sweep(
 
     ``backend`` simulates the runs (default: ``backends.open_backend`` of ``n_jobs`` and
     ``scheduler``, closed at the end); ``task`` simulates one run in a worker (default
-    ``simulate_run``); ``shard_size`` spreads the runs over shard files (``shards``).
-    Raises ``store.LockedError`` if another invocation holds the output.
+    ``simulate_run``); ``shard_size`` spreads the runs over shard files (``dataset.shards``).
+    Raises ``dataset.LockedError`` if another invocation holds the output.
     """
-    from . import store
     from .backends import open_backend
 
     output = Path(output)
@@ -331,7 +314,7 @@ def run_sweep(
     if own_backend:
         backend = open_backend("local", scheduler, n_jobs, len(plan.runs))
     try:
-        with store.OutputLock(output):
+        with dataset.OutputLock(output):
             layout = output_layout(output, shard_size)
             layout.clean_temporaries()
             work = _find_work(plan, layout, recompute, retry_failed)
@@ -425,12 +408,23 @@ def _outcomes(todo: list[Run], backend: Backend, task: Task) -> Iterable[Outcome
             yield Outcome(rid, ERROR, message, 0.0)
 
 
-def _record(run: Run, outcome: Outcome) -> tuple[store.RunRecord, dict]:
-    from . import store
-
+def _record(run: Run, outcome: Outcome) -> tuple[dataset.RunRecord, dict]:
     if outcome.status == DONE:
         result = outcome.result
-        return store.record_from_result(run, result, outcome.wall_time_s), result.signals
-    return store.record_from_failure(
+        return dataset.record_from_result(run, result, outcome.wall_time_s), result.signals
+    return dataset.record_from_failure(
         run, outcome.status, outcome.error, outcome.wall_time_s, outcome.label
     ), {}
+
+
+def write_simulation(output: Path, result, command: str = "", source: str = "") -> None:
+    """Write one simulated run (``bearing simulate``) as a one-run dataset, the layout of
+    a sweep, atomically."""
+    from .scenario import Scenario
+
+    output = Path(output)
+    scenario = Scenario.model_validate(result.parameters["scenario"])
+    plan = plan_from_scenario(scenario, result.scenario_yaml, source=source or output.stem)
+    run = plan.runs[0]
+    record = dataset.record_from_result(run, result, result.diagnostics.wall_time_s)
+    dataset.assemble(output, plan, {}, command, fresh={run.run_id: (record, result.signals)})

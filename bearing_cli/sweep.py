@@ -62,7 +62,7 @@ from .identity import PointJson, canonical_json, derive_seed, run_id_of  # noqa:
 from .identity import sha256_hex as sha256_hex
 from .limits import MAX_RUNS
 from .sampling import DISTRIBUTIONS, SampleSpec, dist_error_hint
-from .scenario import Scenario, ScenarioError, format_validation_error, read_yaml
+from .scenario import BearingSpec, Scenario, ScenarioError, format_validation_error, read_yaml
 
 RANGE_DIGITS = 12
 
@@ -275,6 +275,28 @@ class SweepPlan:
     @property
     def run_ids(self) -> list[str]:
         return [r.run_id for r in self.runs]
+
+    def kinematic_orders(self) -> dict[str, tuple[str, dict[str, float]]]:
+        """Run id -> (bearing model, kinematic orders: bpfo, bpfi, bsf, ftf per shaft
+        revolution), for the dataset's tables."""
+        from .geometry import kinematic_frequencies
+
+        by_bearing: dict[str, tuple[str, dict[str, float]]] = {}
+        out = {}
+        for run in self.runs:
+            key = json.dumps(run.resolved["bearing"], sort_keys=True)
+            if key not in by_bearing:
+                g = BearingSpec.model_validate(run.resolved["bearing"]).resolve()
+                by_bearing[key] = g.name, kinematic_frequencies(g, 1.0).orders
+            out[run.run_id] = by_bearing[key]
+        return out
+
+    def swept_table(self) -> dict[str, list[Any]]:
+        """Swept path -> its value in each run (the seed as swept: the run's is derived)."""
+        return {
+            p: [r.point[p] if p == "seed" else get_path(r.resolved, p) for r in self.runs]
+            for p in self.paths
+        }
 
 
 def _axes(

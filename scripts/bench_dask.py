@@ -163,15 +163,15 @@ def memory(args, tmp: Path) -> dict:
 
 
 def writer(args, tmp: Path) -> dict:
-    from bearing_cli import store
+    from bearing_cli.dataset import record_from_result
+    from bearing_cli.dataset.shards import ShardedOutput
     from bearing_cli.runner import simulate_run
-    from bearing_cli.shards import ShardedOutput
 
     plan = plan_of(args.writer_runs, args.writer_duration, args.fs, seed=5)
     run = plan.runs[0]
     outcome = simulate_run(run.run_id, run.resolved)
     assert outcome.status == "done", outcome.error
-    record = store.record_from_result(run, outcome.result, outcome.wall_time_s)
+    record = record_from_result(run, outcome.result, outcome.wall_time_s)
     samples = outcome.result.signals
     output = ShardedOutput(tmp / "writer.h5", shard_size=10)
     started = time.perf_counter()

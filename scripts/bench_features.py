@@ -1,7 +1,7 @@
 """Benchmark of ``bearing features``: runs x 1 s at 100 kHz, 2 channels, on N workers.
 
-1. synthesises a dataset with the store's own writer (``store.write_part`` then
-   ``store.assemble``, the layout ``bearing sweep`` writes): half the runs healthy
+1. synthesises a dataset with the store's own writer (``write_part`` then
+   ``assemble``, the layout ``bearing sweep`` writes): half the runs healthy
    (Gaussian noise), half with impulses at BPFO through a 12 kHz resonance, shaft speeds
    swept from 100 to 600 Hz; nothing is simulated (the simulator would take ~3 s per
    simulated second);
@@ -32,7 +32,18 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from bearing_cli import store  # noqa: E402
+from bearing_cli.dataset import (  # noqa: E402
+    DONE,
+    ChannelInfo,
+    RunRecord,
+    assemble,
+    load,
+    read_parts,
+    remove_parts,
+    utc_now,
+    versions,
+    write_part,
+)
 from bearing_cli.features import FeatureConfig, channel_features  # noqa: E402
 from bearing_cli.features.extract import fault_frequencies_hz  # noqa: E402
 from bearing_cli.features.table import extract_dataset, run_features, tune_malloc  # noqa: E402,E501
@@ -82,7 +93,7 @@ def make_dataset(path: Path, n_runs: int, duration_s: float) -> float:
 
     plan = expand(yaml.safe_load(text), text, "bench_features.yaml")
     n = int(round(duration_s * FS))
-    versions = store.versions()["bearing"]
+    bearing_version = versions()["bearing"]
     for i, run in enumerate(plan.runs):
         faulty = bool(run.resolved["faults"])
         speed = run.resolved["operating"]["shaft_speed_hz"]
@@ -104,9 +115,9 @@ def make_dataset(path: Path, n_runs: int, duration_s: float) -> float:
                 "fault_size_mm": 0.0,
             }
         )
-        record = store.RunRecord(
+        record = RunRecord(
             recording_id=run.run_id,
-            status=store.DONE,
+            status=DONE,
             error="",
             seed=run.seed,
             repetition=run.repeat,
@@ -114,18 +125,20 @@ def make_dataset(path: Path, n_runs: int, duration_s: float) -> float:
             fs=FS,
             n_samples=n,
             label=label,
-            channels=[[c, "acceleration", "m/s^2", c[-1], "outer_ring"] for c in CHANNELS],
+            channels=[
+                ChannelInfo(c, "acceleration", "m/s^2", c[-1], "outer_ring") for c in CHANNELS
+            ],
             scenario_yaml=run.scenario_yaml(),
             parameters={"scenario": run.resolved},
             diagnostics={},
-            computed_utc=store.utc_now(),
-            bearing_version=versions,
+            computed_utc=utc_now(),
+            bearing_version=bearing_version,
         )
-        store.write_part(path, record, signals)
+        write_part(path, record, signals)
         if (i + 1) % 100 == 0:
             print(f"  synthesised {i + 1}/{len(plan.runs)} runs", flush=True)
-    store.assemble(path, plan, store.read_parts(path), "scripts/bench_features.py")
-    store.remove_parts(path)
+    assemble(path, plan, read_parts(path), "scripts/bench_features.py")
+    remove_parts(path)
     return time.perf_counter() - started
 
 
@@ -153,7 +166,7 @@ def main() -> None:
     path = work / "bench.h5"
     reuse = False
     if args.reuse and path.exists():
-        runs, _ = store.load(path)
+        runs, _ = load(path)
         reuse = len(runs) == args.runs
     if path.exists() and not reuse:
         path.unlink()

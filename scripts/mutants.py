@@ -60,7 +60,7 @@ INTEG = "bearing_cli/integrator.py"
 SIM = "bearing_cli/simulation.py"
 QS = "bearing_cli/quasistatic.py"
 FAULTS = "bearing_cli/faults/local_defect.py"
-STORE = "bearing_cli/store.py"
+SAFETY = "bearing_cli/dataset/safety.py"
 RUNNER = "bearing_cli/runner.py"
 IDENT = "bearing_cli/identity.py"
 FT = "tests/test_force_terms.py"
@@ -419,51 +419,51 @@ MUTANTS: tuple[Mutant, ...] = (
     # --- the dataset ------------------------------------------------------------------
     Mutant(
         "dataset.fsync_is_a_no_op",
-        STORE,
+        SAFETY,
         "        os.fsync(fd)\n",
         "        pass\n",
         (f"{CS}::test_every_part_the_dataset_and_their_directories_are_fsynced",),
     ),
     Mutant(
         "dataset.fsync_after_the_rename",
-        STORE,
+        SAFETY,
         "    fsync_path(tmp)\n    os.replace(tmp, final)\n",
         "    os.replace(tmp, final)\n    fsync_path(final)\n",
         (f"{CS}::test_every_part_the_dataset_and_their_directories_are_fsynced",),
     ),
     Mutant(
         "dataset.directory_not_fsynced",
-        STORE,
+        SAFETY,
         '    fsync_path(final.parent if str(final.parent) else Path("."))\n',
         "    pass\n",
         (f"{CS}::test_every_part_the_dataset_and_their_directories_are_fsynced",),
     ),
     Mutant(
         "dataset.output_written_in_place",
-        STORE,
-        "    tmp = _tmp_name(output)\n",
-        "    tmp = output\n",
+        SAFETY,
+        "    tmp = tmp_name(final)\n",
+        "    tmp = final\n",
         (f"{CS}::test_every_part_the_dataset_and_their_directories_are_fsynced",),
     ),
     Mutant(
         "dataset.lock_not_taken",
-        "bearing_cli/lock.py",
+        SAFETY,
         "            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)\n",
         "            pass\n",
         ("tests/test_store.py::test_lock_is_exclusive", "tests/test_locks.py"),
     ),
     Mutant(
         "dataset.parts_not_reused",
-        "bearing_cli/shards.py",
-        "    found = store.read_parts(output)\n",
+        "bearing_cli/dataset/shards.py",
+        "    found = read_parts(output)\n",
         "    found = {}\n",
         (f"{CS}::test_resume_simulates_only_the_runs_without_a_part",),
     ),
     Mutant(
         "dataset.parts_left_behind",
         RUNNER,
-        "        store.remove_parts(self.output)\n        shards.remove_unreferenced",
-        "        shards.remove_unreferenced",
+        "        dataset.remove_parts(self.output)\n        dataset.shards.remove_unreferenced",
+        "        dataset.shards.remove_unreferenced",
         (f"{CS}::test_resume_simulates_only_the_runs_without_a_part",),
     ),
     Mutant(

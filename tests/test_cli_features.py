@@ -6,8 +6,8 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
-from bearing_cli import store
 from bearing_cli.cli import app
+from bearing_cli.dataset import OutputLock, load
 from bearing_cli.features import FEATURE_SET_VERSION, FeatureConfig
 from bearing_cli.features.table import extract_dataset, read_feature_group
 from bearing_cli.runner import run_sweep
@@ -66,7 +66,7 @@ def test_features_end_to_end(dataset, tmp_path):
     assert "4 computed, 0 current" in r.stdout
     table = pd.read_parquet(out)
     assert len(table) == 4
-    runs, _ = store.load(data)
+    runs, _ = load(data)
     assert set(runs.columns) <= set(table.columns)  # labels, operating point, swept values
     for col in (
         "recording_id",
@@ -111,7 +111,7 @@ def test_stored_features_of_a_known_signal_are_its_closed_forms(dataset, tmp_pat
     band energy A^2 / 2 in 0-1 kHz, all of it (spectral); in the same table row as the
     other channel's untouched values."""
     data = fresh_copy(dataset, tmp_path)
-    runs, signals = store.load(data)
+    runs, signals = load(data)
     row = runs.iloc[1]
     rid, shaft, fs = row["recording_id"], row["speed_rpm"] / 60, row["fs"]
     n = signals[rid, "outer_ring.accel_y"].shape[0]
@@ -180,7 +180,7 @@ def test_rank_on_dataset_and_injected_table(dataset, tmp_path):
 def test_plot_run(dataset, tmp_path):
     """Whole figure and single panels (the other panels: test_plots.py), by unique id
     prefix; another channel and a given band as SVG."""
-    runs, _ = store.load(dataset)
+    runs, _ = load(dataset)
     rid = runs.loc[runs["fault_type"] == "outer", "recording_id"].iloc[0]
     for kind in ("all", "envelope"):
         out = tmp_path / f"{kind}.png"
@@ -267,11 +267,11 @@ def test_bad_arguments_exit_2(dataset, tmp_path):
         r = invoke(*args)
         assert r.exit_code == 2, (args, r.output)
         assert message in r.stderr, (args, r.stderr)
-    runs, _ = store.load(data)
+    runs, _ = load(data)
     rid = runs["recording_id"].iloc[0]
     r = invoke("plot", data, "--run", rid, "-o", tmp_path / "f.png", "--channel", "cage.x")
     assert r.exit_code == 2 and "no channel" in r.stderr
-    with store.OutputLock(data):  # another process writing the dataset
+    with OutputLock(data):  # another process writing the dataset
         r = invoke("features", data, "-o", tmp_path / "f.parquet", "-j", "1")
     assert r.exit_code == 2 and "another bearing process" in r.stderr
     # nothing was stored by the failed invocations

@@ -1,12 +1,12 @@
 """Crash safety, observed rather than inferred from the final file.
 
-The store's promise (``store`` module docstring): every finished run is made durable in
-its own part (written under a temporary name, ``fsync``-ed, renamed), the dataset is
-assembled under a temporary name, ``fsync``-ed and renamed over the output, and the
-directory is ``fsync``-ed after each rename (POSIX makes a rename durable only once its
-directory is). These tests record the ``os.fsync`` and ``os.replace`` calls of a real
-sweep, count the simulations a resume runs, and stop a sweep between the rename and the
-clean-up.
+The dataset's promise (``bearing_cli.dataset.safety`` and ``assembly``): every finished
+run is made durable in its own part (written under a temporary name, ``fsync``-ed,
+renamed), the dataset is assembled under a temporary name, ``fsync``-ed and renamed over
+the output, and the directory is ``fsync``-ed after each rename (POSIX makes a rename
+durable only once its directory is). These tests record the ``os.fsync`` and
+``os.replace`` calls of a real sweep, count the simulations a resume runs, and stop a
+sweep between the rename and the clean-up.
 """
 
 from __future__ import annotations
@@ -18,7 +18,9 @@ import numpy as np
 import pytest
 import yaml
 
-from bearing_cli import runner, store
+import bearing_cli.dataset
+from bearing_cli import runner
+from bearing_cli.dataset import load, parts_dir
 from bearing_cli.runner import run_sweep
 from bearing_cli.sweep import expand
 
@@ -44,7 +46,7 @@ def _sweep(plan, out: Path):
 
 
 def _signals(path: Path) -> dict:
-    _, signals = store.load(path)
+    _, signals = load(path)
     with signals:
         return {rid: signals[rid] for rid in signals}
 
@@ -80,7 +82,7 @@ def test_every_part_the_dataset_and_their_directories_are_fsynced(tmp_path, jour
     journal[:] = [c for c in journal if c[-1].startswith(mine)]
     renames = [c for c in journal if c[0] == "replace"]
     finals = [c[2] for c in renames]
-    parts = str(store.parts_dir(out).resolve())
+    parts = str(parts_dir(out).resolve())
     expected = [f"{parts}/{rid}.h5" for rid in plan.run_ids] + [str(out.resolve())]
     assert sorted(finals) == sorted(expected)
     for _, tmp, final in renames:
@@ -117,7 +119,7 @@ def test_resume_simulates_only_the_runs_without_a_part(tmp_path, monkeypatch):
     with pytest.raises(KeyboardInterrupt):
         _sweep(plan, out)
     assert not out.exists()
-    assert len(list(store.parts_dir(out).glob("*.h5"))) == 2
+    assert len(list(parts_dir(out).glob("*.h5"))) == 2
     calls.clear()
     stop = False
     summary = _sweep(plan, out)
@@ -128,7 +130,7 @@ def test_resume_simulates_only_the_runs_without_a_part(tmp_path, monkeypatch):
     for rid in a:
         for name in a[rid]:
             assert np.array_equal(a[rid][name], b[rid][name])
-    assert not store.parts_dir(out).exists()
+    assert not parts_dir(out).exists()
 
 
 def test_kill_between_rename_and_cleanup_leaves_a_valid_dataset(tmp_path, monkeypatch):
@@ -144,11 +146,11 @@ def test_kill_between_rename_and_cleanup_leaves_a_valid_dataset(tmp_path, monkey
     def killed(output):
         raise KeyboardInterrupt("killed after the rename")
 
-    monkeypatch.setattr(store, "remove_parts", killed)
+    monkeypatch.setattr(bearing_cli.dataset, "remove_parts", killed)
     with pytest.raises(KeyboardInterrupt):
         _sweep(plan, out)
     monkeypatch.undo()
-    assert store.parts_dir(out).is_dir()
+    assert parts_dir(out).is_dir()
     a, b = _signals(out), _signals(clean)
     assert a.keys() == b.keys() == set(plan.run_ids)
     for rid in a:
@@ -159,5 +161,5 @@ def test_kill_between_rename_and_cleanup_leaves_a_valid_dataset(tmp_path, monkey
     monkeypatch.setattr(runner, "simulate_run", lambda *a: calls.append(a) or real(*a))
     _sweep(plan, out)
     assert calls == []
-    assert not store.parts_dir(out).exists()
+    assert not parts_dir(out).exists()
     assert _signals(out).keys() == a.keys()

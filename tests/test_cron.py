@@ -18,8 +18,8 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
-from bearing_cli import store
 from bearing_cli.cli import app
+from bearing_cli.dataset import FORMAT_VERSION, load, lock_path, parts_dir, stored_state
 from bearing_cli.runner import run_sweep
 from bearing_cli.sweep import expand
 
@@ -56,7 +56,7 @@ def file_hash(path: Path) -> str:
 
 
 def read_signals(path: Path) -> dict[str, dict[str, np.ndarray]]:
-    runs, signals = store.load(path)
+    runs, signals = load(path)
     with signals:
         return {rid: signals[rid] for rid in signals}
 
@@ -92,7 +92,7 @@ def test_rerun_recomputes_nothing_and_keeps_every_signal(tmp_path):
     for rid in before:
         for name in before[rid]:
             assert np.array_equal(before[rid][name], after[rid][name])
-    assert store.load(out).config.startswith("# regenerated nightly")
+    assert load(out).config.startswith("# regenerated nightly")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cfg.yaml", "out.h5", "out.h5.lock"]
 
 
@@ -100,7 +100,7 @@ def test_changed_config_recomputes_only_new_runs_and_drops_old_ones(tmp_path):
     cfg, out = tmp_path / "cfg.yaml", tmp_path / "out.h5"
     cfg.write_text(config([80, 120]))
     assert sweep_in_process(cfg, out).exit_code == 0
-    old = store.load(out).runs.set_index("operating__shaft_speed_hz")["recording_id"]
+    old = load(out).runs.set_index("operating__shaft_speed_hz")["recording_id"]
     with h5py.File(out, "r") as f:
         kept_stamp = f["runs"][old[80.0]].attrs["computed_utc"]
     kept_samples = read_signals(out)[old[80.0]]
@@ -108,7 +108,7 @@ def test_changed_config_recomputes_only_new_runs_and_drops_old_ones(tmp_path):
     result = sweep_in_process(cfg, out)
     assert result.exit_code == 0
     assert "1 simulated, 1 kept, 1 removed" in result.output, result.output
-    new = store.load(out).runs.set_index("operating__shaft_speed_hz")["recording_id"]
+    new = load(out).runs.set_index("operating__shaft_speed_hz")["recording_id"]
     assert sorted(new.index) == [80.0, 160.0]
     assert new[80.0] == old[80.0] and old[120.0] not in set(new)
     with h5py.File(out, "r") as f:
@@ -135,9 +135,9 @@ def _check_after_kill(out: Path, reference_or_none: Path | None):
         assert not out.exists()
     else:
         assert_same_dataset(out, reference_or_none)
-    for part in store.parts_dir(out).glob("*.h5"):
+    for part in parts_dir(out).glob("*.h5"):
         with h5py.File(part, "r") as f:
-            assert f.attrs["bearing_part"] == store.FORMAT_VERSION
+            assert f.attrs["bearing_part"] == FORMAT_VERSION
 
 
 def test_sigkill_at_any_moment_then_resume(tmp_path):
@@ -158,7 +158,7 @@ def test_sigkill_at_any_moment_then_resume(tmp_path):
     first = work / "first.h5"
     first.write_bytes(out.read_bytes())
     cfg.write_text(text)
-    parts = store.parts_dir(out)
+    parts = parts_dir(out)
 
     def n_parts():
         return len(list(parts.glob("*.h5"))) if parts.is_dir() else 0
@@ -190,7 +190,7 @@ def test_sigkill_at_any_moment_then_resume(tmp_path):
             break
         assert rc == -signal.SIGKILL, proc.stderr.read()
         # old dataset intact, or already the new one if the kill came after the rename
-        if store.stored_state(out)["run_ids"] == sorted(plan.run_ids):
+        if stored_state(out)["run_ids"] == sorted(plan.run_ids):
             _check_after_kill(out, clean)
         else:
             _check_after_kill(out, first)
@@ -212,7 +212,7 @@ def test_second_invocation_fails_at_once(tmp_path):
         stderr=subprocess.PIPE,
         text=True,
     )
-    lock = store.lock_path(out)
+    lock = lock_path(out)
     _wait(lambda: lock.exists() and "pid" in lock.read_text(), first)
     started = time.monotonic()
     second = subprocess.run(
@@ -223,7 +223,7 @@ def test_second_invocation_fails_at_once(tmp_path):
     assert f"pid {first.pid}" in second.stderr
     assert time.monotonic() - started < 20  # start-up only: it does not wait
     assert first.wait(timeout=300) == 0, first.stderr.read()
-    runs = store.load(out).runs
+    runs = load(out).runs
     assert len(runs) == 8 and set(runs["status"]) == {"done"}
 
 
@@ -247,11 +247,11 @@ def test_failed_run_is_recorded_and_the_sweep_goes_on(tmp_path, jobs):
     )
     assert result.exit_code == 1, result.output
     assert "1 of 2 run(s) failed" in result.output and "diverged" in result.output
-    runs = store.load(out).runs.set_index("structure__outer_ring__mass_kg")
+    runs = load(out).runs.set_index("structure__outer_ring__mass_kg")
     assert runs.loc[0.02, "status"] == "done" and runs.loc[0.02, "error"] == ""
     assert runs.loc[1e-6, "status"] == "failed" and "diverged" in runs.loc[1e-6, "error"]
     assert runs.loc[1e-6, "n_samples"] == 0 and runs.loc[1e-6, "wall_time_s"] > 0
-    runs_, signals = store.load(out)
+    runs_, signals = load(out)
     assert list(signals) == [runs.loc[0.02, "recording_id"]]
     # the failure is deterministic: kept, not recomputed, still reported
     digest = file_hash(out)

@@ -13,8 +13,8 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
-from bearing_cli import store
 from bearing_cli.cli import app
+from bearing_cli.dataset import FAILED, assemble, load, record_from_failure
 from bearing_cli.sweep import expand
 from bearing_cli.yamlio import parse
 
@@ -37,7 +37,7 @@ def dataset(tiny_dataset):
 def _copy(dataset: Path, tmp_path: Path) -> tuple[Path, str]:
     path = tmp_path / "data.h5"
     path.write_bytes(dataset.read_bytes())
-    return path, store.load(path).runs["recording_id"].iloc[0]
+    return path, load(path).runs["recording_id"].iloc[0]
 
 
 def _damage(kind: str, path: Path, run_id: str) -> None:
@@ -100,7 +100,7 @@ def test_nan_samples_in_one_run_are_reported_and_not_stored(dataset, tmp_path):
     other runs are computed, the bad run is named (exit 1) and its row is not stored, so
     the next invocation reports it again; ``plot`` of it exits 1."""
     path, _ = _copy(dataset, tmp_path)
-    runs = store.load(path).runs
+    runs = load(path).runs
     bad, good = runs["recording_id"].iloc[0], runs["recording_id"].iloc[1]
     with h5py.File(path, "a") as f:
         x = f[f"runs/{bad}/outer_ring.accel_y"]
@@ -131,12 +131,11 @@ def test_a_dataset_of_only_failed_runs_is_small(tiny_dataset, tmp_path):
     text = (tiny_dataset.parent / "sweep.yaml").read_text()
     plan = expand(parse(text, "s.yaml"), text, "s.yaml")
     fresh = {
-        run.run_id: (store.record_from_failure(run, store.FAILED, "diverged", 0.1, {}), {})
-        for run in plan.runs
+        run.run_id: (record_from_failure(run, FAILED, "diverged", 0.1, {}), {}) for run in plan.runs
     }
     out = tmp_path / "failed.h5"
-    store.assemble(out, plan, {}, "test", fresh=fresh)
+    assemble(out, plan, {}, "test", fresh=fresh)
     assert out.stat().st_size < 200_000, out.stat().st_size
-    ds = store.load(out)
+    ds = load(out)
     assert list(ds.runs["status"]) == ["failed", "failed"] and len(ds.signals.table) == 0
     assert invoke("info", out).exit_code == 0

@@ -25,9 +25,9 @@ distributed = pytest.importorskip("distributed")
 import dask  # noqa: E402
 from dask_crash import CRASHING_NAME, RAISING_NAME, simulate_or_crash  # noqa: E402
 
-from bearing_cli import store  # noqa: E402
 from bearing_cli.cli import app  # noqa: E402
 from bearing_cli.dask_backend import IN_FLIGHT_PER_THREAD, DaskBackend  # noqa: E402
+from bearing_cli.dataset import load, parts_dir  # noqa: E402
 from bearing_cli.runner import run_sweep  # noqa: E402
 from bearing_cli.sweep import expand  # noqa: E402
 
@@ -62,8 +62,8 @@ def quiet(_message: str) -> None:
 def assert_same_signals(a: Path, b: Path) -> None:
     """Every signal dataset of every run is equal (values and dtype), and the tables agree
     but for the wall times."""
-    runs_a, signals_a = store.load(a)
-    runs_b, signals_b = store.load(b)
+    runs_a, signals_a = load(a)
+    runs_b, signals_b = load(b)
     cols = [c for c in runs_a.columns if c != "wall_time_s"]
     pd.testing.assert_frame_equal(runs_a[cols], runs_b[cols])
     assert sorted(signals_a) == sorted(signals_b)
@@ -152,7 +152,7 @@ def test_run_that_keeps_killing_workers_is_an_error_after_n_tries(tmp_path, clie
     )
     assert summary.exit_code == 1
     assert sorted(rid for rid, _, _ in summary.failed) == sorted(crashing)
-    runs = store.load(out).runs.set_index("recording_id")
+    runs = load(out).runs.set_index("recording_id")
     assert (runs.loc[crashing, "status"] == "error").all()
     assert runs.loc[crashing[0], "error"].startswith(f"the run killed its worker {TRIES} times")
     assert "also when run alone" in runs.loc[crashing[0], "error"]
@@ -170,7 +170,7 @@ def test_client_killed_then_resumed_on_an_existing_cluster(tmp_path, client, ref
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
     )
-    parts = store.parts_dir(out)
+    parts = parts_dir(out)
     deadline = time.monotonic() + 60
     while not (parts.is_dir() and any(parts.glob("*.h5"))):
         assert proc.poll() is None, proc.stderr.read()
@@ -271,7 +271,7 @@ def test_failed_and_error_runs_on_the_cluster(tmp_path, client):
     out = tmp_path / "dask.h5"
     backend = DaskBackend(client)
     summary = run_sweep(plan, out, backend=backend, task=simulate_or_crash, echo=quiet, tty=False)
-    status = store.load(out).runs.set_index("name")["status"].to_dict()
+    status = load(out).runs.set_index("name")["status"].to_dict()
     assert status == {"ok": "done", "stiff": "failed", RAISING_NAME: "error"}
     assert summary.exit_code == 1 and len(summary.failed) == 2
     again = run_sweep(plan, out, backend=backend, task=simulate_or_crash, echo=quiet, tty=False)

@@ -11,9 +11,8 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
-from bearing_cli import store
 from bearing_cli.cli import app
-from bearing_cli.lock import OutputLock, holds
+from bearing_cli.dataset import LockedError, OutputLock, holds, publish
 
 runner = CliRunner()
 
@@ -96,8 +95,8 @@ def test_simulate_force_takes_the_lock(tmp_path, dataset):
             result = invoke(*command)
             assert result.exit_code == 2, (name, result.output)
             assert "another bearing process is writing this dataset (pid 12345" in result.stderr
-        with pytest.raises(store.LockedError):
-            store.publish(tmp_path / "new.h5", out)  # any replacement of the file
+        with pytest.raises(LockedError):
+            publish(tmp_path / "new.h5", out)  # any replacement of the file
     finally:
         os.close(fd)
     assert out.read_bytes() == before
@@ -111,7 +110,7 @@ def test_publish_uses_the_lock_its_caller_holds(tmp_path):
     new.write_bytes(b"new")
     with OutputLock(out):
         assert holds(out)
-        store.publish(new, out)  # inside a sweep: the sweep's lock
+        publish(new, out)  # inside a sweep: the sweep's lock
     assert not holds(out) and out.read_bytes() == b"new"
 
 

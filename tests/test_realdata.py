@@ -13,8 +13,8 @@ import pytest
 import scipy.io as sio
 from typer.testing import CliRunner
 
-from bearing_cli import store
 from bearing_cli.cli import app
+from bearing_cli.dataset import open_dataset
 from bearing_cli.realdata import CwruError, read_cwru
 from bearing_cli.realdata.cwru import G, pinned_files
 
@@ -64,7 +64,7 @@ def test_import_then_features_and_info(tmp_path):
     args = ["import", "cwru", *map(str, EXCERPTS), "--pins", str(PINS), "-o", str(out)]
     result = CliRunner().invoke(app, args)
     assert result.exit_code == 0, result.output
-    with store.open_dataset(out) as ds:
+    with open_dataset(out) as ds:
         runs = ds.runs.set_index("recording_id")
         assert set(runs.index) == {"cwru_097", "cwru_105", "cwru_118", "cwru_130"}
         assert (runs["data_origin"] == "real").all()

@@ -12,8 +12,15 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
-from bearing_cli import store
 from bearing_cli.cli import app
+from bearing_cli.dataset import (
+    FORMAT_VERSION,
+    load,
+    open_dataset,
+    parts_dir,
+    read_existing,
+    signals_equal,
+)
 from bearing_cli.runner import run_sweep
 from bearing_cli.sampling import SampleSpec
 from bearing_cli.scenario import ScenarioError
@@ -162,7 +169,7 @@ def test_sampled_sweep_runs_resumes_and_is_up_to_date_for_cron(tmp_path):
     invoke = ["sweep", str(cfg), "-o", str(out), "-j", "1", "--no-progress"]
     result = CliRunner().invoke(app, invoke)
     assert result.exit_code == 0, result.output
-    runs = store.load(out).runs
+    runs = load(out).runs
     assert sorted(runs["recording_id"]) == sorted(plan_of(text_of(3)).run_ids)
     assert runs["operating__shaft_speed_hz"].between(90, 110).all()
     again = CliRunner().invoke(app, invoke)
@@ -180,16 +187,16 @@ def test_sampled_sweep_resumes_from_finished_parts(tmp_path):
     out = tmp_path / "out.h5"
     first = plan_of(text_of(1))  # the first draw alone: its part stays, as after a kill
     run_sweep(first, tmp_path / "one.h5", n_jobs=1, tty=False, echo=lambda m: None)
-    parts = store.parts_dir(out)
+    parts = parts_dir(out)
     parts.mkdir()
-    with store.open_dataset(tmp_path / "one.h5") as ds:
+    with open_dataset(tmp_path / "one.h5") as ds:
         rid = ds.runs["recording_id"].iloc[0]
-    src = store.read_existing(tmp_path / "one.h5")[rid]
+    src = read_existing(tmp_path / "one.h5")[rid]
 
     with h5py.File(src.path, "r") as f, h5py.File(parts / f"{rid}.h5", "w") as g:
-        g.attrs["bearing_part"] = store.FORMAT_VERSION
+        g.attrs["bearing_part"] = FORMAT_VERSION
         f.copy(f[src.group], g, name="run")
     lines: list[str] = []
     run_sweep(plan, out, n_jobs=1, tty=False, echo=lines.append)
     assert "3 run(s): 1 stored, 2 to simulate" in lines[0], lines
-    assert store.signals_equal(tmp_path / "one.h5", out, rid)
+    assert signals_equal(tmp_path / "one.h5", out, rid)

@@ -16,8 +16,8 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
-from bearing_cli import shards, store
 from bearing_cli.cli import app
+from bearing_cli.dataset import load, parts_dir, shards
 from bearing_cli.features.table import extract_dataset
 from bearing_cli.runner import run_sweep
 from bearing_cli.sweep import expand
@@ -51,8 +51,8 @@ def sweep(out, speeds=SPEEDS, **kwargs):
 
 
 def assert_same_dataset(a, b):
-    runs_a, signals_a = store.load(a)
-    runs_b, signals_b = store.load(b)
+    runs_a, signals_a = load(a)
+    runs_b, signals_b = load(b)
     cols = [c for c in runs_a.columns if c != "wall_time_s"]
     pd.testing.assert_frame_equal(runs_a[cols], runs_b[cols])
     assert sorted(signals_a) == sorted(signals_b)
@@ -88,7 +88,7 @@ def test_shards_and_index_read_like_one_file(tmp_path, one_file):
     with h5py.File(out, "r") as f:
         assert len(f["runs"]) == 0  # the index holds the tables, the shards the samples
     assert_same_dataset(out, one_file)
-    _, signals = store.load(out)
+    _, signals = load(out)
     rid = next(iter(signals))
     assert signals.location(rid)[0].name == index.files[index.shard_of[rid]]
     info = CliRunner().invoke(app, ["info", str(out)])
@@ -123,7 +123,7 @@ def test_sigkill_then_resume_reuses_the_sealed_shards(tmp_path, one_file):
     assert summary.computed <= 4 and summary.reused >= 2
     assert_same_dataset(out, one_file)
     assert shard_names(out) == sorted(shards.read_index(out).files)  # no orphan left
-    assert not store.parts_dir(out).exists()
+    assert not parts_dir(out).exists()
 
 
 def test_update_keeps_old_shards_and_deletes_unreferenced_ones(tmp_path):
@@ -137,7 +137,7 @@ def test_update_keeps_old_shards_and_deletes_unreferenced_ones(tmp_path):
     assert sorted(after) == ["data-00000.h5", "data-00001.h5", "data-00002.h5"]
     sweep(out)  # the two new runs removed: their shard goes
     assert shard_names(out) == sorted(before)
-    assert len(store.load(out).runs) == 6
+    assert len(load(out).runs) == 6
 
 
 def test_back_to_one_file(tmp_path, one_file):

@@ -11,9 +11,17 @@ import pandas as pd
 import pytest
 import yaml
 
-from bearing_cli import store
+from bearing_cli.dataset import (
+    FORMAT,
+    LockedError,
+    OutputLock,
+    StoreError,
+    check_writable,
+    column_notes,
+    load,
+)
 from bearing_cli.geometry import kinematic_frequencies, lookup_bearing
-from bearing_cli.runner import run_sweep
+from bearing_cli.runner import run_sweep, write_simulation
 from bearing_cli.scenario import scenario_from_dict
 from bearing_cli.simulation import simulate
 from bearing_cli.sweep import expand
@@ -51,7 +59,7 @@ def dataset(tmp_path_factory):
 def test_layout(dataset):
     plan, out = dataset
     with h5py.File(out, "r") as f:
-        assert f.attrs["bearing_format"] == store.FORMAT
+        assert f.attrs["bearing_format"] == FORMAT
         assert f.attrs["n_runs"] == 4
         assert f["config.yaml"].asstr()[()] == CONFIG
         prov = json.loads(f["provenance.json"].asstr()[()])
@@ -100,10 +108,10 @@ def test_signals_table_is_a_bearing_datasets_table(dataset):
     from bearing_datasets import schema
 
     plan, out = dataset
-    ds = store.load(out)
+    ds = load(out)
     table = ds.signals.table
     assert len(table) == 8  # 4 runs x 2 channels
-    notes = store.column_notes(table, ds.provenance["swept"])
+    notes = column_notes(table, ds.provenance["swept"])
     schema.validate(table, {k: v for k, v in notes.items() if k in table})
     assert set(table["sensor_mounting"]) == {"outer_ring", "shaft"}
     outer = table[table["fault_type"] == "outer"]
@@ -117,7 +125,7 @@ def test_signals_table_is_a_bearing_datasets_table(dataset):
 
 def test_lazy_accessor(dataset):
     plan, out = dataset
-    runs, signals = store.load(out)
+    runs, signals = load(out)
     rid = runs["recording_id"].iloc[0]
     assert signals._file is None  # nothing read yet
     one = signals[rid]
@@ -142,7 +150,7 @@ def test_stored_samples_are_the_simulated_ones_with_their_units(dataset):
     plan, out = dataset
     run = plan.runs[3]
     direct = simulate(run.scenario())
-    _, signals = store.load(out)
+    _, signals = load(out)
     for name, samples in direct.signals.items():
         assert samples.shape == (200,)
         assert np.array_equal(signals[run.run_id, name], samples)
@@ -164,8 +172,8 @@ def test_write_simulation_is_the_same_layout(tmp_path):
     scenario = scenario_from_dict(data)
     result = simulate(scenario, scenario_yaml="the file")
     out = tmp_path / "one.h5"
-    store.write_simulation(out, result, command="bearing simulate x")
-    ds = store.load(out)
+    write_simulation(out, result, command="bearing simulate x")
+    ds = load(out)
     assert len(ds.runs) == 1 and ds.runs["status"].iloc[0] == "done"
     rid = ds.runs["recording_id"].iloc[0]
     assert ds.runs["seed"].iloc[0] == 3  # a single scenario keeps its seed
@@ -180,29 +188,29 @@ def test_write_simulation_is_the_same_layout(tmp_path):
 
 
 def test_check_writable(tmp_path):
-    store.check_writable(tmp_path / "new.h5")
-    with pytest.raises(store.StoreError, match="does not exist"):
-        store.check_writable(tmp_path / "nodir" / "x.h5")
-    with pytest.raises(store.StoreError, match="is a directory"):
-        store.check_writable(tmp_path)
+    check_writable(tmp_path / "new.h5")
+    with pytest.raises(StoreError, match="does not exist"):
+        check_writable(tmp_path / "nodir" / "x.h5")
+    with pytest.raises(StoreError, match="is a directory"):
+        check_writable(tmp_path)
     (tmp_path / "file").write_text("x")
-    with pytest.raises(store.StoreError, match="not a directory"):
-        store.check_writable(tmp_path / "file" / "x.h5")
-    with pytest.raises(store.StoreError, match="not an HDF5 file"):
-        store.check_writable(tmp_path / "file", update=True)
+    with pytest.raises(StoreError, match="not a directory"):
+        check_writable(tmp_path / "file" / "x.h5")
+    with pytest.raises(StoreError, match="not an HDF5 file"):
+        check_writable(tmp_path / "file", update=True)
     foreign = tmp_path / "foreign.h5"
     with h5py.File(foreign, "w") as f:
         f["x"] = 1
-    with pytest.raises(store.StoreError, match="did not write"):
-        store.check_writable(foreign, overwrite=True)
+    with pytest.raises(StoreError, match="did not write"):
+        check_writable(foreign, overwrite=True)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["file", "foreign.h5"]
 
 
 def test_lock_is_exclusive(tmp_path):
     out = tmp_path / "d.h5"
-    with store.OutputLock(out):
-        with pytest.raises(store.LockedError, match="another bearing process"):
-            with store.OutputLock(out):
+    with OutputLock(out):
+        with pytest.raises(LockedError, match="another bearing process"):
+            with OutputLock(out):
                 pass
-    with store.OutputLock(out):  # released
+    with OutputLock(out):  # released
         pass

@@ -196,14 +196,12 @@ def test_unknown_path_in_a_base_that_does_not_validate_alone():
 
 
 def test_sweeping_the_seed_keeps_the_given_value_in_its_own_column():
-    from bearing_cli import store
+    from bearing_cli.dataset import FAILED, build_tables, record_from_failure
 
     plan = plan_of("sweep: {grid: {seed: [1, 2, 3]}}")
     assert len({r.seed for r in plan.runs}) == 3
-    records = {
-        r.run_id: store.record_from_failure(r, store.FAILED, "x", 0.0, {}) for r in plan.runs
-    }
-    runs, signals = store.build_tables(plan, records)
+    records = {r.run_id: record_from_failure(r, FAILED, "x", 0.0, {}) for r in plan.runs}
+    runs, signals = build_tables(plan, records)
     assert runs["sweep__seed"].tolist() == [1, 2, 3]
     assert runs["seed"].tolist() == [r.seed for r in plan.runs]
     assert set(runs["fault_type"]) == {"unknown"} and signals.empty

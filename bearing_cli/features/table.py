@@ -1,7 +1,7 @@
 """Features of a whole dataset: parallel, streamed extraction, storage and ranking.
 
 ``extract_dataset(path)`` computes ``extract.channel_features`` for every channel of every
-finished run of a dataset written by ``bearing_cli.store``; joblib workers open the file
+finished run of a dataset written by ``bearing_cli.dataset``; joblib workers open the file
 read-only and read one run at a time, so memory stays at one run per worker. The result
 is the runs table (labels, operating point, swept parameters) joined with one column per
 ``<channel>:<feature>``, one row per run.
@@ -18,8 +18,8 @@ Stored in the dataset as the group ``/features`` (see ``write_feature_group``)::
 
 A re-run computes only the runs whose row is missing, whose fingerprint changed, or all
 of them if the feature set's version or parameters (``config_digest``) changed. Writing
-follows the store's rule that a dataset is only ever replaced whole: the file is copied
-to ``<data>.tmp-<pid>``, the group written there, fsync-ed and renamed over the dataset,
+follows ``dataset.safety``'s rule that a dataset is only ever replaced whole: the file is
+copied to ``<data>.tmp-<pid>``, the group written there, fsync-ed and renamed over it,
 with the dataset's lock (``<data>.lock``) held for the whole invocation.
 
 Ranking the columns (``rank_features``) lives in ``ranking``; its names are importable
@@ -41,7 +41,10 @@ import h5py
 import numpy as np
 import pandas as pd
 
-from .. import store
+from ..dataset.reader import Dataset, open_dataset
+from ..dataset.records import channel_names, utc_now, versions
+from ..dataset.safety import LockedError, OutputLock, StoreError, clean_temporaries, staged
+from ..dataset.status import DONE
 from ..limits import worker_count
 from .errors import DamagedRunError as DamagedRunError
 from .errors import FeatureError
@@ -61,12 +64,12 @@ TABLE_SUFFIXES = (".parquet", ".csv")
 
 
 # --- inputs ----------------------------------------------------------------------------
-def open_checked(path: str | Path) -> store.Dataset:
-    """``store.open_dataset`` with its message as a ``FeatureError`` (missing, not HDF5,
-    not ours, truncated, groups missing: see ``integrity``)."""
+def open_checked(path: str | Path) -> Dataset:
+    """``open_dataset`` with its message as a ``FeatureError`` (missing, not HDF5,
+    not ours, truncated, groups missing: see ``dataset.integrity``)."""
     try:
-        return store.open_dataset(path)
-    except store.StoreError as exc:
+        return open_dataset(path)
+    except StoreError as exc:
         raise FeatureError(str(exc)) from None
 
 
@@ -167,7 +170,7 @@ def run_features(
             parameters = json.loads(group["meta/parameters.json"].asstr()[()])
         shaft_hz = run_shaft_hz(pd.Series({"speed_rpm": speed_rpm}), parameters)
         fault_hz = fault_frequencies_hz(shaft_hz, orders)
-        names = [c[0] for c in json.loads(group.attrs["channels"])]
+        names = channel_names(group)
         for name in names:
             if config.channels is not None and name not in config.channels:
                 continue
@@ -227,12 +230,11 @@ def write_feature_group(
 ) -> None:
     """Replace the ``/features`` group of the dataset ``path`` (copy, write, rename).
 
-    Call with the dataset's lock held (``store.OutputLock``).
+    Call with the dataset's lock held (``OutputLock``).
     """
     path = Path(path)
-    tmp = path.with_name(f"{path.name}.tmp-{os.getpid()}")
     str_dt = h5py.string_dtype()
-    try:
+    with staged(path) as tmp:  # fsync-ed and renamed over the dataset, or deleted
         shutil.copyfile(path, tmp)
         with h5py.File(tmp, "a") as f:
             if GROUP in f:
@@ -256,19 +258,12 @@ def write_feature_group(
                     "feature_set_version": FEATURE_SET_VERSION,
                     "config_digest": config.digest,
                     "config": json.dumps(config.to_dict(), sort_keys=True),
-                    "computed_utc": store.utc_now(),
-                    "bearing_version": store.versions()["bearing"],
+                    "computed_utc": utc_now(),
+                    "bearing_version": versions()["bearing"],
                     "n_runs": len(ids),
                     "n_columns": len(values.columns),
                 }
             )
-        store.fsync_path(tmp)
-        os.replace(tmp, path)
-        store.fsync_path(path.parent if str(path.parent) else Path("."))
-    except BaseException:
-        with contextlib.suppress(OSError):
-            tmp.unlink()
-        raise
 
 
 # --- the whole dataset -----------------------------------------------------------------
@@ -303,7 +298,7 @@ def extract_dataset(
 
     ``save`` stores them in ``/features`` (reusing current rows unless ``recompute``);
     ``progress(done, total)`` is called as runs finish. Raises ``FeatureError`` for bad
-    input and ``store.LockedError`` if another process writes the dataset.
+    input and ``LockedError`` if another process writes the dataset.
     """
     from joblib import Parallel, delayed
 
@@ -314,7 +309,7 @@ def extract_dataset(
     runs = dataset.runs
     check_channels(config, dataset.signals.table)
     signals = dataset.signals  # where each run is (its shard, for a sharded dataset)
-    done_fs = runs.loc[runs["status"] == store.DONE, "fs"].astype(float)
+    done_fs = runs.loc[runs["status"] == DONE, "fs"].astype(float)
     if config.band_hz is not None and len(done_fs) and config.band_hz[0] >= done_fs.min() / 2:
         raise FeatureError(
             f"demodulation band {config.band_hz[0]:g}-{config.band_hz[1]:g} Hz"
@@ -323,7 +318,7 @@ def extract_dataset(
     with contextlib.ExitStack() as stack:
         if save:
             _lock(stack, path)
-        done = runs[runs["status"] == store.DONE]
+        done = runs[runs["status"] == DONE]
         current_fp = {rid: fingerprint(signals.attrs(rid)) for rid in done["recording_id"]}
         signals.close()
         stored = None if recompute else read_feature_group(path)
@@ -434,14 +429,14 @@ def _lock(stack: contextlib.ExitStack, path: Path) -> None:
             " writable (use --no-store)"
         )
     try:
-        stack.enter_context(store.OutputLock(path))
-    except store.LockedError:
+        stack.enter_context(OutputLock(path))
+    except LockedError:
         raise
-    except (store.StoreError, OSError) as exc:
+    except (StoreError, OSError) as exc:
         raise FeatureError(
             f"{path}: cannot lock the dataset to store features: {exc} (use --no-store)"
         ) from None
-    store.clean_temporaries(path)  # of killed invocations, ours or a sweep's
+    clean_temporaries(path)  # of killed invocations, ours or a sweep's
 
 
 CONFIG_KEY = b"bearing_feature_config"  # Parquet schema metadata: the FeatureConfig (JSON)

@@ -72,11 +72,11 @@ def source_features(
 
 
 def _h5_sources(path: Path, channel: str | None, preferred: str) -> Iterator[Source]:
-    from .. import store
+    from .. import dataset
 
-    ds = store.open_dataset(path)
+    ds = dataset.open_dataset(path)
     with ds:
-        runs = ds.runs[ds.runs["status"] == store.DONE]
+        runs = ds.runs[ds.runs["status"] == dataset.DONE]
         for _, row in runs.iterrows():
             rid = row["recording_id"]
             names = ds.signals.channels(rid)

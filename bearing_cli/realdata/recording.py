@@ -5,7 +5,7 @@ label in the bearing-datasets vocabulary (``fault_type`` normal / inner / outer 
 rolling_element, ``fault_location``, ``fault_size_mm``), the shaft speed measured in the
 test, the bearing's fault orders (multiples of the shaft speed), the sample rate and the
 channels in SI units. ``write_dataset`` stores recordings in the layout of
-``bearing_cli.store`` (tables, ``/runs/<id>/<channel>``, provenance) with the column
+``bearing_cli.dataset`` (tables, ``/runs/<id>/<channel>``, provenance) with the column
 ``data_origin = real``: ``bearing train`` refuses any table holding such rows (real fault
 recordings are test data only).
 """
@@ -22,7 +22,11 @@ import h5py
 import numpy as np
 import pandas as pd
 
-from .. import store
+from ..dataset.integrity import FORMAT, FORMAT_VERSION
+from ..dataset.records import CHUNK_SAMPLES, COMPRESSION, utc_now, versions
+from ..dataset.safety import publish
+from ..dataset.status import DONE
+from ..dataset.tables import write_table
 
 REAL = "real"
 ORDER_KEYS = ("bpfo", "bpfi", "bsf", "ftf")
@@ -54,7 +58,7 @@ def _runs_row(rec: Recording, dataset: str) -> dict:
     return {
         "recording_id": rec.recording_id,
         "dataset": dataset,
-        "status": store.DONE,
+        "status": DONE,
         "error": "",
         "wall_time_s": 0.0,
         "seed": np.int64(0),
@@ -104,7 +108,7 @@ def _write_run(group: h5py.Group, rec: Recording) -> None:
     group.attrs.update(
         {
             "recording_id": rec.recording_id,
-            "status": store.DONE,
+            "status": DONE,
             "error": "",
             "seed": np.int64(0),
             "repetition": np.int64(0),
@@ -115,8 +119,8 @@ def _write_run(group: h5py.Group, rec: Recording) -> None:
             "channels": json.dumps(
                 [[c, "acceleration", rec.units[c], "", "casing"] for c in rec.signals]
             ),
-            "computed_utc": store.utc_now(),
-            "bearing_version": store.versions()["bearing"],
+            "computed_utc": utc_now(),
+            "bearing_version": versions()["bearing"],
             "data_origin": REAL,
         }
     )
@@ -128,7 +132,7 @@ def _write_run(group: h5py.Group, rec: Recording) -> None:
     for name, x in rec.signals.items():
         data = np.asarray(x, dtype=float)
         ds = group.create_dataset(
-            name, data=data, chunks=(min(len(data), store.CHUNK_SAMPLES),), **store.COMPRESSION
+            name, data=data, chunks=(min(len(data), CHUNK_SAMPLES),), **COMPRESSION
         )
         ds.attrs.update({"quantity": "acceleration", "unit": rec.units[name], "fs": rec.fs})
 
@@ -142,14 +146,14 @@ def write_dataset(
     runs = pd.DataFrame([_runs_row(r, name) for r in recordings])
     signals = pd.DataFrame([row for r in recordings for row in _signal_rows(r, name)])
     provenance = {
-        "format": store.FORMAT,
-        "format_version": store.FORMAT_VERSION,
+        "format": FORMAT,
+        "format_version": FORMAT_VERSION,
         "dataset": name,
-        "created_utc": store.utc_now(),
+        "created_utc": utc_now(),
         "command": command,
         "source": "real recordings",
         "config_sha256": "",
-        "versions": store.versions(),
+        "versions": versions(),
         "n_runs": len(recordings),
         "n_failed": 0,
         "swept": {},
@@ -158,13 +162,13 @@ def write_dataset(
     try:
         with h5py.File(tmp, "w"):
             pass
-        store._write_table(tmp, "tables/runs", runs)
-        store._write_table(tmp, "tables/signals", signals)
+        write_table(tmp, "tables/runs", runs)
+        write_table(tmp, "tables/signals", signals)
         with h5py.File(tmp, "a") as f:
             f.attrs.update(
                 {
-                    "bearing_format": store.FORMAT,
-                    "bearing_format_version": store.FORMAT_VERSION,
+                    "bearing_format": FORMAT,
+                    "bearing_format_version": FORMAT_VERSION,
                     "dataset": name,
                     "created_utc": provenance["created_utc"],
                     "command": command,
@@ -184,7 +188,7 @@ def write_dataset(
             group = f.create_group("runs")
             for rec in recordings:
                 _write_run(group.create_group(rec.recording_id), rec)
-        store.publish(tmp, output)  # under the output's lock, like every writer
+        publish(tmp, output)  # under the output's lock, like every writer
     except BaseException:
         with contextlib.suppress(OSError):
             tmp.unlink()

@@ -1,6 +1,6 @@
 """Is this file a complete dataset written by bearing? One clear line when it is not.
 
-``check_file(path)`` runs before anything reads a dataset (``store.open_dataset``, hence
+``check_file(path)`` runs before anything reads a dataset (``reader.open_dataset``, hence
 ``bearing info``, ``features`` and ``plot``): a missing path, a directory, a FIFO, an empty
 file, a file that is not HDF5, a truncated or corrupt HDF5 file, an HDF5 file of someone
 else's, and a dataset of ours with a group missing each give a ``StoreError`` that says
@@ -17,10 +17,11 @@ from pathlib import Path
 
 import h5py
 
-from .lock import StoreError
+from .safety import StoreError
 
-FORMAT = "bearing-dataset"
-# What every dataset holds (``store.assemble``); a dataset of only failed runs too.
+FORMAT = "bearing-dataset"  # root attribute bearing_format of every dataset
+FORMAT_VERSION = 1
+# What every dataset holds (``assembly.assemble``); a dataset of only failed runs too.
 REQUIRED = ("tables/runs", "tables/signals", "runs", "config.yaml", "provenance.json")
 
 
@@ -74,7 +75,7 @@ def check_file(path: str | Path) -> None:
 
 def missing_runs(path: str | Path, done: list[str]) -> list[str]:
     """Finished runs (``done`` ids) without their group or a channel of theirs."""
-    import json
+    from .records import channel_names
 
     lost = []
     with h5py.File(path, "r") as f:
@@ -82,7 +83,7 @@ def missing_runs(path: str | Path, done: list[str]) -> list[str]:
         for rid in done:
             group = runs.get(rid)
             try:
-                channels = [c[0] for c in json.loads(group.attrs["channels"])] if group else None
+                channels = channel_names(group) if group else None
             except (KeyError, ValueError, OSError):
                 channels = None
             if channels is None or any(name not in group for name in channels):

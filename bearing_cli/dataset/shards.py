@@ -13,9 +13,9 @@
 
 ``bearing_cli.load``, ``info`` and ``features`` read an index as they read a one-file
 dataset: the tables come from the index, a run's samples from its shard
-(``ShardedSignals``; ``Signals.location(run_id)`` says which file).
+(``reader.ShardedSignals``; ``Signals.location(run_id)`` says which file).
 
-Crash safety (the rules of ``store``, applied to one file at a time):
+Crash safety (the rules of ``safety``, applied to one file at a time):
 
 1. every finished run is written to ``<index>.parts/<id>.h5`` as it finishes;
 2. every ``shard_size`` finished runs are *sealed*: copied into a new shard through a
@@ -38,19 +38,21 @@ from __future__ import annotations
 
 import contextlib
 import glob
-import os
 import re
-from collections import OrderedDict
 from dataclasses import dataclass
 from pathlib import Path
 
 import h5py
 import numpy as np
 
-from . import store
+from . import safety
+from .assembly import DatasetPlan, copy_runs, remove_parts, write_header
+from .assembly import stored_state as _one_file_state
+from .integrity import FORMAT
+from .records import RunRecord, Source, read_parts, read_sources, write_part
+from .status import DONE
 
 SHARD_VERSION = 1
-MAX_OPEN_SHARDS = 16  # shard files a reader keeps open at a time
 
 
 def shard_path(index: Path, number: int) -> Path:
@@ -64,7 +66,7 @@ def is_index(path: Path) -> bool:
         if not Path(path).is_file() or not h5py.is_hdf5(path):
             return False
         with h5py.File(path, "r") as f:
-            return f.attrs.get("bearing_format") == store.FORMAT and "shards" in f
+            return f.attrs.get("bearing_format") == FORMAT and "shards" in f
     except OSError:
         return False
 
@@ -105,45 +107,36 @@ def our_shards(index: Path) -> dict[int, Path]:
     return found
 
 
-def _shard_sources(path: Path, only: set[str] | None = None) -> dict[str, store.Source]:
-    out = {}
-    with h5py.File(path, "r") as f:
-        for rid, group in f["runs"].items():
-            if only is None or rid in only:
-                out[rid] = store.Source(path, f"runs/{rid}", store._read_record(group))
-    return out
-
-
 # --- what is on disk (either layout) -----------------------------------------------------
-def read_existing(output: Path) -> dict[str, store.Source]:
+def read_existing(output: Path) -> dict[str, Source]:
     """Runs of the existing dataset, one file or sharded (empty if there is none)."""
     output = Path(output)
     if not is_index(output):
-        return store.read_existing(output)
+        return read_sources(output) if output.exists() else {}
     index = read_index(output)
     by_file: dict[int, set[str]] = {}
     for rid, k in index.shard_of.items():
         by_file.setdefault(k, set()).add(rid)
-    found: dict[str, store.Source] = {}
+    found: dict[str, Source] = {}
     for k, rids in by_file.items():
-        found.update(_shard_sources(output.parent / index.files[k], rids))
+        found.update(read_sources(output.parent / index.files[k], rids))
     missing = set(index.shard_of) - set(found)
     if missing:
         raise KeyError(f"{len(missing)} run(s) of the index are missing from their shards")
     return found
 
 
-def read_leftovers(output: Path) -> dict[str, store.Source]:
+def read_leftovers(output: Path) -> dict[str, Source]:
     """Runs a killed invocation left: parts and orphan shards (unreadable ones ignored)."""
     output = Path(output)
-    found = store.read_parts(output)
+    found = read_parts(output)
     referenced = set(read_index(output).files) if is_index(output) else set()
     for path in our_shards(output).values():
         if path.name in referenced:
             continue
         try:
-            for rid, src in _shard_sources(path).items():
-                if rid not in found or found[rid].record.status != store.DONE:
+            for rid, src in read_sources(path).items():
+                if rid not in found or found[rid].record.status != DONE:
                     found[rid] = src
         except (OSError, KeyError, ValueError):
             continue
@@ -154,7 +147,7 @@ def stored_state(output: Path) -> dict | None:
     """Config hash, run ids and shard size (0: one file) of the existing dataset."""
     output = Path(output)
     if not is_index(output):
-        state = store.stored_state(output)
+        state = _one_file_state(output)
         return None if state is None else {**state, "shard_size": 0}
     with h5py.File(output, "r") as f:
         sha = str(f.attrs.get("config_sha256", ""))
@@ -165,7 +158,7 @@ def stored_state(output: Path) -> dict | None:
 def clean_temporaries(output: Path) -> None:
     """Temporaries of killed invocations: the index's, the parts' and the shards' (call
     with the lock held)."""
-    store.clean_temporaries(output)
+    safety.clean_temporaries(output)
     stem, suffix = glob.escape(output.stem), glob.escape(output.suffix)
     for p in output.parent.glob(f"{stem}-*{suffix}.tmp-*"):
         with contextlib.suppress(OSError):
@@ -190,17 +183,17 @@ class ShardedOutput:
             raise ValueError(f"shard_size must be >= 1, got {shard_size}")
         self.output = Path(output)
         self.shard_size = shard_size
-        self._unsealed: dict[str, store.Source] = {}  # parts of this invocation
-        self._sealed: dict[str, store.Source] = {}  # runs moved into new shards
+        self._unsealed: dict[str, Source] = {}  # parts of this invocation
+        self._sealed: dict[str, Source] = {}  # runs moved into new shards
         self._next_number: int | None = None
 
     def clean_temporaries(self) -> None:
         clean_temporaries(self.output)
 
-    def existing(self) -> dict[str, store.Source]:
+    def existing(self) -> dict[str, Source]:
         return read_existing(self.output)
 
-    def leftovers(self) -> dict[str, store.Source]:
+    def leftovers(self) -> dict[str, Source]:
         return read_leftovers(self.output)
 
     def state(self) -> dict | None:
@@ -209,40 +202,35 @@ class ShardedOutput:
     def matches(self, state: dict) -> bool:
         return state["shard_size"] > 0  # shards are not re-balanced to a new size
 
-    def add(self, record: store.RunRecord, samples: dict) -> store.Source:
+    def add(self, record: RunRecord, samples: dict) -> Source:
         """Store a finished run as a part; every ``shard_size`` parts become a shard."""
-        src = store.Source(store.write_part(self.output, record, samples), "run", record)
+        src = Source(write_part(self.output, record, samples), "run", record)
         self._unsealed[record.recording_id] = src
         if len(self._unsealed) >= self.shard_size:
             self._seal(self._unsealed)
             self._unsealed = {}
         return src
 
-    def _seal(self, sources: dict[str, store.Source]) -> Path:
+    def _seal(self, sources: dict[str, Source]) -> Path:
         if self._next_number is None:
             self._next_number = max(our_shards(self.output), default=-1) + 1
         path = shard_path(self.output, self._next_number)
         self._next_number += 1
-        tmp = store._tmp_name(path)
-        try:
+        # renamed under the index's lock, held by the caller
+        with safety.staged(path, safety.atomic_publish) as tmp:
             with h5py.File(tmp, "w") as f:
                 f.attrs.update({"bearing_shard": SHARD_VERSION, "bearing_index": self.output.name})
                 f.create_group("runs")
-            store.copy_runs(tmp, sources)
-            store._atomic_publish(tmp, path)  # under the index's lock, held by the caller
-        except BaseException:
-            with contextlib.suppress(OSError):
-                tmp.unlink()
-            raise
-        parts = store.parts_dir(self.output).resolve()
+            copy_runs(tmp, sources)
+        parts = safety.parts_dir(self.output).resolve()
         for rid, src in sources.items():
-            self._sealed[rid] = store.Source(path, f"runs/{rid}", src.record)
+            self._sealed[rid] = Source(path, f"runs/{rid}", src.record)
             if src.path.parent.resolve() == parts:
                 with contextlib.suppress(OSError):
                     src.path.unlink()
         return path
 
-    def publish(self, plan, sources: dict[str, store.Source], command: str) -> None:
+    def publish(self, plan: DatasetPlan, sources: dict[str, Source], command: str) -> None:
         """Seal every run not in a shard yet, then commit the index (atomically)."""
         sources = {rid: self._sealed.get(rid, src) for rid, src in sources.items()}
         shard_files = {p.resolve() for p in our_shards(self.output).values()}
@@ -254,10 +242,9 @@ class ShardedOutput:
         position = {name: i for i, name in enumerate(files)}
         run_ids = [r.run_id for r in plan.runs]
         text = h5py.string_dtype()
-        tmp = store._tmp_name(self.output)
-        try:
+        with safety.staged(self.output, safety.publish) as tmp:
             records = {rid: s.record for rid, s in sources.items()}
-            store.write_header(tmp, plan, records, command)
+            write_header(tmp, plan, records, command)
             with h5py.File(tmp, "a") as f:
                 f.attrs["bearing_shard_size"] = np.int64(self.shard_size)
                 runs = f.create_group("runs")  # every dataset has one; here it stays empty
@@ -269,71 +256,5 @@ class ShardedOutput:
                     "shard",
                     data=np.array([position[sources[r].path.name] for r in run_ids], np.int32),
                 )
-            store.publish(tmp, self.output)
-        except BaseException:
-            with contextlib.suppress(OSError):
-                tmp.unlink()
-            raise
-        store.remove_parts(self.output)
+        remove_parts(self.output)
         remove_unreferenced(self.output, set(files))
-
-
-# --- reading -------------------------------------------------------------------------
-class ShardedSignals(store.Signals):
-    """``store.Signals`` of a sharded dataset: each run read from its shard file (at most
-    ``MAX_OPEN_SHARDS`` open at a time, opened again in each process)."""
-
-    def __init__(self, path: Path, table, run_ids: list[str], index: Index):
-        super().__init__(path, table, run_ids)
-        self._index = index
-        self._open: OrderedDict[int, h5py.File] = OrderedDict()
-
-    def location(self, run_id: str) -> tuple[Path, str]:
-        return self.path.parent / self._index.files[self._index.shard_of[run_id]], (
-            f"runs/{run_id}"
-        )
-
-    def _group(self, run_id: str) -> h5py.Group:
-        if self._pid != os.getpid():  # a fresh process: the handles are not ours
-            self._open, self._pid = OrderedDict(), os.getpid()
-        k = self._index.shard_of[run_id]
-        f = self._open.pop(k, None)
-        if f is None:
-            if len(self._open) >= MAX_OPEN_SHARDS:
-                self._open.popitem(last=False)[1].close()
-            f = h5py.File(self.path.parent / self._index.files[k], "r")
-        self._open[k] = f  # most recently used last
-        return f["runs"][run_id]
-
-    def missing(self, run_ids: list[str]) -> list[str]:
-        """Runs of ``run_ids`` whose shard, group or a channel of theirs is missing."""
-        from .integrity import missing_runs
-
-        by_shard: dict[int, list[str]] = {}
-        lost = [rid for rid in run_ids if rid not in self._index.shard_of]
-        for rid in run_ids:
-            if rid in self._index.shard_of:
-                by_shard.setdefault(self._index.shard_of[rid], []).append(rid)
-        for k, rids in by_shard.items():
-            path = self.path.parent / self._index.files[k]
-            try:
-                lost += missing_runs(path, rids)
-            except (OSError, KeyError):  # the shard is gone or unreadable
-                lost += rids
-        return lost
-
-    def close(self) -> None:
-        if self._pid == os.getpid():
-            for f in self._open.values():
-                f.close()
-        self._open = OrderedDict()
-
-    def __getstate__(self):
-        return {**super().__getstate__(), "_open": OrderedDict()}
-
-
-def signals_of(path: Path, table, run_ids: list[str]) -> store.Signals:
-    """The lazy samples of a dataset, one file or sharded."""
-    if is_index(path):
-        return ShardedSignals(path, table, run_ids, read_index(path))
-    return store.Signals(path, table, run_ids)
