@@ -21,6 +21,7 @@ from .layout import (
     StateLayout,
 )
 
+# the observable kinds of the integrator (bearing_cli.integrator: recorded and peak values)
 STATE, DERIVATIVE, CONTACT, CONTACT_MAX = 0, 1, 2, 3
 
 _RING_QUANTITIES = {

@@ -11,18 +11,32 @@ sec. II.4, code DOPRI5): ``err = ||h sum(e_i k_i) / (atol + rtol max(|y|, |y_new
 ``h_new = h err^-(0.2 - 0.75 beta) err_old^beta / safety``. Impacts shrink the step and it
 grows back by at most ``MAX_GROWTH`` per step.
 
-Observables: ``obs_kind[m]`` 0 reads ``y[obs_index[m]]``, 1 reads ``dydt[obs_index[m]]``,
-2 reads ``contacts.ravel()[obs_index[m]]`` (row ``i // Z``, ball ``i % Z`` of the kernel's
-contact output), 3 the largest ``contacts[obs_index[m], :]`` over the balls.
+The call follows scipy's ``solve_ivp`` / ``OdeResult`` by name, within numba's limits
+(no allocation, no reference counting): ``integrate(state, t0, t_end, params, options,
+recording, workspace)`` takes the step control in ``Options``, what to record in a
+``Recording`` and the scratch arrays in a ``Workspace`` (``new_workspace``), all
+NamedTuples, and returns the step statistics as a ``StepStats`` NamedTuple;
+``IntegrationStats`` adds up those of successive calls on the Python side.
+
+Observables (the kinds of ``bearing_cli.channels``): ``STATE`` reads ``y[i]``,
+``DERIVATIVE`` ``dydt[i]``, ``CONTACT`` ``contacts.ravel()[i]`` (row ``i // Z``, ball
+``i % Z`` of the kernel's contact output), ``CONTACT_MAX`` the largest ``contacts[i, :]``
+over the balls. A ``Recording`` holds two sets of them:
+sampled at the recording instants (dense output), and their largest values at the ends of
+the accepted steps (``peak_*``: the largest contact forces of the diagnostics).
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
-from . import jit_cache
-from .kernel import CONTACT_INNER, CONTACT_OUTER, new_workspace, rhs
+from . import jit_cache, kernel
+from .channels import CONTACT, DERIVATIVE, STATE
+from .kernel import rhs
 
 # before the @njit(cache=True) below: the cache is keyed on this file, kernel.py and
 # layout.py, so a changed kernel is never run from a stale integrator build
@@ -63,23 +77,101 @@ STATUS_TEXT = {
     TOO_MANY_STEPS: "the step limit was reached",
 }
 
-# Indices of ``stats``.
-N_RHS, N_ACCEPTED, N_REJECTED, T_FAIL, H_LAST, MIN_STEP = range(6)
-MAX_INNER_CONTACT, MAX_OUTER_CONTACT = 6, 7
-N_STATS = 8
-
-
-# Rows of the integrator's scratch array (``new_scratch``).
+# Rows of ``Workspace.stages``.
 K1, K2, K3, K4, K5, K6, K7, Y, Y_STAGE, Y_NEW, ERR, Y_TMP, DYDT_TMP = range(13)
-N_SCRATCH = 13
+N_STAGE_ROWS = 13
 
 
-def new_scratch(n_state: int, n_balls: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The arrays ``integrate`` works in: stage derivatives and states (``N_SCRATCH`` rows),
-    and the kernel's work arrays for the steps and for the recording instants. They are
-    allocated here, outside compiled code, so that the integrator and the kernel run
-    without reference counting (numba's NRT would otherwise wrap every kernel call)."""
-    return np.zeros((N_SCRATCH, n_state)), new_workspace(n_balls), new_workspace(n_balls)
+class Options(NamedTuple):
+    """Step control: the error test ``|err_i| <= atol_i + rtol_i max(|y_i|, |y_new_i|)``
+    (per-component arrays), the first, largest and smallest step (s) and the step limit
+    (accepted plus rejected)."""
+
+    atol: np.ndarray
+    rtol: np.ndarray
+    first_step: float
+    max_step: float
+    min_step: float
+    max_steps: int
+
+
+class Recording(NamedTuple):
+    """What ``integrate`` records. Row ``k`` of ``out`` receives the observables
+    ``(kind[m], index[m])`` at ``t0 + k dt`` (dense output); ``outer_only``: they need only
+    the forces on the outer ring (``rhs(..., outer_only=True)``). ``peak[m]`` is raised to
+    the largest value of observable ``(peak_kind[m], peak_index[m])`` at the ends of the
+    accepted steps from ``t0`` on (the caller sets where it starts, e.g. ``-inf``)."""
+
+    t0: float
+    dt: float
+    kind: np.ndarray
+    index: np.ndarray
+    out: np.ndarray
+    outer_only: bool
+    peak_kind: np.ndarray
+    peak_index: np.ndarray
+    peak: np.ndarray
+
+
+class Workspace(NamedTuple):
+    """Scratch arrays of ``integrate``: stage derivatives and states (``N_STAGE_ROWS``
+    rows), and the kernel's work arrays for the steps and for the recording instants."""
+
+    stages: np.ndarray
+    contact: np.ndarray
+    contact_tmp: np.ndarray
+
+
+class StepStats(NamedTuple):
+    """What one ``integrate`` call reports: a status code (``OK`` ...), RHS evaluations,
+    accepted and rejected steps, the failure time (NaN when it did not fail), the last
+    step size and the smallest accepted step (the final, shortened step excluded)."""
+
+    status: int
+    n_rhs: int
+    n_accepted: int
+    n_rejected: int
+    t_fail: float
+    h_last: float
+    min_step: float
+
+
+@dataclass
+class IntegrationStats:
+    """Statistics over successive ``integrate`` calls (the pieces of one run)."""
+
+    status: int = OK
+    n_rhs: int = 0
+    n_accepted: int = 0
+    n_rejected: int = 0
+    t_fail: float = np.nan
+    h_last: float = np.nan
+    min_step: float = np.inf
+
+    def add(self, piece: StepStats) -> None:
+        """Count in the statistics of the next piece."""
+        self.status = int(piece.status)
+        self.n_rhs += int(piece.n_rhs)
+        self.n_accepted += int(piece.n_accepted)
+        self.n_rejected += int(piece.n_rejected)
+        self.t_fail = float(piece.t_fail)
+        self.h_last = float(piece.h_last)
+        self.min_step = min(self.min_step, float(piece.min_step))
+
+    @property
+    def message(self) -> str:
+        return STATUS_TEXT[self.status]
+
+
+def new_workspace(n_state: int, n_balls: int) -> Workspace:
+    """The arrays ``integrate`` works in. They are allocated here, outside compiled code,
+    so that the integrator and the kernel run without reference counting (numba's NRT
+    would otherwise wrap every kernel call)."""
+    return Workspace(
+        np.zeros((N_STAGE_ROWS, n_state)),
+        kernel.new_workspace(n_balls),
+        kernel.new_workspace(n_balls),
+    )
 
 
 @njit(cache=True, _nrt=False)
@@ -94,12 +186,12 @@ def _error_norm(y, y_new, err, atol, rtol):
 
 
 @njit(cache=True, inline="always", _nrt=False)
-def _record(t, h, theta, scratch, params, obs_kind, obs_index, out_row, contact_tmp, outer_only):
+def _record(t, h, theta, stages, params, obs_kind, obs_index, out_row, contact_tmp, outer_only):
     """Store the observables at ``t + theta h`` (dense output of the step from ``t`` held
-    in ``scratch``) into ``out_row``; returns whether the right-hand side was evaluated."""
-    y, k1, k3, k4 = scratch[Y], scratch[K1], scratch[K3], scratch[K4]
-    k5, k6, k7 = scratch[K5], scratch[K6], scratch[K7]
-    y_tmp, dydt_tmp = scratch[Y_TMP], scratch[DYDT_TMP]
+    in ``stages``) into ``out_row``; returns whether the right-hand side was evaluated."""
+    y, k1, k3, k4 = stages[Y], stages[K1], stages[K3], stages[K4]
+    k5, k6, k7 = stages[K5], stages[K6], stages[K7]
+    y_tmp, dydt_tmp = stages[Y_TMP], stages[DYDT_TMP]
     q1 = theta
     q2 = theta * theta
     q3 = q2 * theta
@@ -112,7 +204,7 @@ def _record(t, h, theta, scratch, params, obs_kind, obs_index, out_row, contact_
     w7 = P[5, 1] * q2 + P[5, 2] * q3 + P[5, 3] * q4
     need_rhs = False
     for m in range(obs_kind.shape[0]):
-        if obs_kind[m] != 0:
+        if obs_kind[m] != STATE:
             need_rhs = True
     if need_rhs:
         for i in range(y.shape[0]):
@@ -123,16 +215,16 @@ def _record(t, h, theta, scratch, params, obs_kind, obs_index, out_row, contact_
     for m in range(obs_kind.shape[0]):
         kind = obs_kind[m]
         i = obs_index[m]
-        if kind == 0:
+        if kind == STATE:
             out_row[m] = y[i] + h * (
                 w1 * k1[i] + w3 * k3[i] + w4 * k4[i] + w5 * k5[i] + w6 * k6[i] + w7 * k7[i]
             )
-        elif kind == 1:
+        elif kind == DERIVATIVE:
             out_row[m] = dydt_tmp[i]
-        elif kind == 2:
+        elif kind == CONTACT:
             z = params.n_balls
             out_row[m] = contact_tmp[i // z, i % z]
-        else:
+        else:  # CONTACT_MAX
             largest = contact_tmp[i, 0]
             for j in range(1, params.n_balls):
                 largest = max(largest, contact_tmp[i, j])
@@ -140,49 +232,52 @@ def _record(t, h, theta, scratch, params, obs_kind, obs_index, out_row, contact_
     return need_rhs
 
 
-# _nrt=False: the driver allocates every array (new_scratch), so no reference counting
-@njit(cache=True, _nrt=False)
-def integrate(
-    y0,
-    t0,
-    t_end,
-    record_t0,
-    record_dt,
-    n_record,
-    params,
-    obs_kind,
-    obs_index,
-    atol,
-    rtol,
-    h0,
-    h_max,
-    h_min,
-    max_steps,
-    out,
-    stats,
-    y_final,
-    scratch,
-    contact,
-    contact_tmp,
-    record_outer_only=False,
-):
-    """Integrate from ``t0`` to ``t_end``; record ``n_record`` rows of observables at
-    ``record_t0 + k record_dt`` into ``out``. Returns a status code (``OK`` ...).
+@njit(cache=True, inline="always", _nrt=False)
+def _raise_peaks(recording, y, dydt, contact, n_balls):
+    """Raise ``recording.peak`` to the observables at a step end (state ``y``, derivative
+    ``dydt``, the kernel's contact output ``contact``)."""
+    for m in range(recording.peak_kind.shape[0]):
+        kind = recording.peak_kind[m]
+        i = recording.peak_index[m]
+        if kind == STATE:
+            value = y[i]
+        elif kind == DERIVATIVE:
+            value = dydt[i]
+        elif kind == CONTACT:
+            value = contact[i // n_balls, i % n_balls]
+        else:  # CONTACT_MAX
+            value = contact[i, 0]
+            for j in range(1, n_balls):
+                value = max(value, contact[i, j])
+        recording.peak[m] = max(recording.peak[m], value)
 
-    ``stats`` receives RHS evaluations, accepted and rejected steps, the failure time, the
-    last step size, the smallest accepted step and the largest inner and outer contact
-    forces at the step ends from ``record_t0`` on; ``y_final`` the final state.
-    ``record_outer_only``: the recorded derivatives are outer-ring accelerations only, so
-    the recording evaluates ``rhs(..., outer_only=True)``. ``scratch``, ``contact`` and
-    ``contact_tmp`` come from ``new_scratch``.
+
+# _nrt=False: the driver allocates every array (new_workspace), so no reference counting
+@njit(cache=True, _nrt=False)
+def integrate(state, t0, t_end, params, options, recording, workspace):
+    """Integrate ``state`` (the state at ``t0``, overwritten with the state where the
+    integration stops) from ``t0`` to ``t_end`` with the kernel's ``rhs(t, y, params, ...)``
+    under ``options`` (``Options``), recording what ``recording`` (``Recording``) asks for,
+    in ``workspace`` (``new_workspace``). Returns the ``StepStats``.
     """
-    n = y0.shape[0]
-    z = params.n_balls
+    atol, rtol = options.atol, options.rtol
+    h0, h_max, h_min, max_steps = (
+        options.first_step,
+        options.max_step,
+        options.min_step,
+        options.max_steps,
+    )
+    record_t0, record_dt = recording.t0, recording.dt
+    obs_kind, obs_index, out = recording.kind, recording.index, recording.out
+    n_record = out.shape[0]
+    record_outer_only = recording.outer_only
+    scratch, contact, contact_tmp = workspace.stages, workspace.contact, workspace.contact_tmp
+    n = state.shape[0]
     k1, k2, k3, k4 = scratch[K1], scratch[K2], scratch[K3], scratch[K4]
     k5, k6, k7 = scratch[K5], scratch[K6], scratch[K7]
     y, y_stage, y_new, err = scratch[Y], scratch[Y_STAGE], scratch[Y_NEW], scratch[ERR]
     for i in range(n):
-        y[i] = y0[i]
+        y[i] = state[i]
 
     t = t0
     h = min(h0, h_max)
@@ -194,15 +289,13 @@ def integrate(
     rejected_last = False
     next_rec = 0
     min_step = h_max
-    max_inner = 0.0
-    max_outer = 0.0
     status = OK
-    stats[T_FAIL] = np.nan
+    t_fail = np.nan
 
     while t < t_end:
         if n_acc + n_rej >= max_steps:
             status = TOO_MANY_STEPS
-            stats[T_FAIL] = t
+            t_fail = t
             break
         final = t + h >= t_end
         if final:
@@ -241,7 +334,7 @@ def integrate(
             rejected_last = True
             if h < h_min:
                 status = NON_FINITE
-                stats[T_FAIL] = t
+                t_fail = t
                 break
             continue
 
@@ -273,10 +366,8 @@ def integrate(
                 y[i] = y_new[i]
                 k1[i] = k7[i]  # first same as last
             if t >= record_t0:
-                # ``contact`` holds the forces at the step end (the k7 evaluation)
-                for j in range(z):
-                    max_inner = max(max_inner, contact[CONTACT_INNER, j])
-                    max_outer = max(max_outer, contact[CONTACT_OUTER, j])
+                # ``contact`` holds the kernel's output at the step end (the k7 evaluation)
+                _raise_peaks(recording, y, k7, contact, params.n_balls)
             n_acc += 1
             if h < min_step and t < t_end:
                 min_step = h
@@ -296,16 +387,9 @@ def integrate(
             rejected_last = True
         if h < h_min:
             status = STEP_COLLAPSE
-            stats[T_FAIL] = t
+            t_fail = t
             break
 
-    stats[N_RHS] = n_rhs
-    stats[N_ACCEPTED] = n_acc
-    stats[N_REJECTED] = n_rej
-    stats[H_LAST] = h
-    stats[MIN_STEP] = min_step
-    stats[MAX_INNER_CONTACT] = max_inner
-    stats[MAX_OUTER_CONTACT] = max_outer
     for i in range(n):
-        y_final[i] = y[i]
-    return status
+        state[i] = y[i]
+    return StepStats(status, n_rhs, n_acc, n_rej, t_fail, h, min_step)

@@ -18,13 +18,15 @@ import numpy as np
 from scipy import signal
 
 from . import integrator, jit_cache
-from .channels import DERIVATIVE, SENSOR, STATE, observable, parse_channel
+from .channels import CONTACT_MAX, DERIVATIVE, SENSOR, STATE, observable, parse_channel
 from .faults import fault_arrays, scenario_label
 from .geometry import BearingGeometry, BearingMasses, bearing_masses, kinematic_frequencies
 from .hertz import hertz_constant, sphere_on_flat_constant
 from .housing import fill_housing, housing_masses, static_outer_support
 from .kernel import (
     CAGE,
+    CONTACT_INNER,
+    CONTACT_OUTER,
     FIRST_BALL_BODY,
     INNER_RING,
     OUTER_RING,
@@ -349,9 +351,27 @@ class RawRecord:
     t0: float
     dt: float
     values: np.ndarray  # (n, n_observables)
-    stats: np.ndarray
+    stats: integrator.IntegrationStats
     y_final: np.ndarray
-    status: int
+    peaks: np.ndarray  # largest value of each peak observable at the step ends from t0 on
+
+    @property
+    def status(self) -> int:
+        return self.stats.status
+
+
+def _outer_only(model: Model, obs_kind: np.ndarray, obs_index: np.ndarray) -> bool:
+    """Whether the observables need only the forces on the outer ring (states and the
+    outer ring's, or the housing's, accelerations): the recording then evaluates just
+    those."""
+    lay = model.layout
+    outer_accel = {lay.vel(OUTER_RING, 0), lay.vel(OUTER_RING, 1)}
+    if lay.housing:  # the housing's forces are its supports': exact in outer_only mode
+        outer_accel |= {lay.vel(lay.housing_body, 0), lay.vel(lay.housing_body, 1)}
+    return all(
+        kind == STATE or (kind == DERIVATIVE and int(index) in outer_accel)
+        for kind, index in zip(obs_kind, obs_index, strict=True)
+    )
 
 
 def integrate_model(
@@ -364,78 +384,51 @@ def integrate_model(
     obs_index: np.ndarray,
     t0: float = 0.0,
     progress: Callable[[float], None] | None = None,
+    peaks: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> RawRecord:
-    """Run the compiled integrator on ``model`` from ``t0`` to ``t_end``.
+    """Run the compiled integrator on ``model`` from ``t0`` to ``t_end``, recording the
+    observables ``(obs_kind, obs_index)`` at ``record_t0 + k record_dt`` and, for the
+    observables ``peaks = (kinds, indices)``, their largest values at the step ends.
 
     The span is integrated in pieces of ``CHUNK_S`` simulated seconds (always the same
     pieces, so results do not depend on who watches), and ``progress(fraction)`` is called
     after each."""
     sim = model.scenario.simulation
     atol, rel = tolerances(model.layout, sim.rtol)
-    lay = model.layout
-    outer_accel = {lay.vel(OUTER_RING, 0), lay.vel(OUTER_RING, 1)}
-    if lay.housing:  # the housing's forces are its supports': exact in outer_only mode
-        outer_accel |= {lay.vel(lay.housing_body, 0), lay.vel(lay.housing_body, 1)}
-    # only outer-ring accelerations need the right-hand side: evaluate just its forces
-    outer_only = all(
-        kind == STATE or (kind == DERIVATIVE and int(index) in outer_accel)
-        for kind, index in zip(obs_kind, obs_index, strict=True)
+    peak_kind, peak_index = peaks if peaks is not None else (np.zeros(0), np.zeros(0))
+    out = np.zeros((n_record, len(obs_kind)))
+    recording = integrator.Recording(
+        t0=record_t0,
+        dt=record_dt,
+        kind=np.asarray(obs_kind).astype(np.int64),
+        index=np.asarray(obs_index).astype(np.int64),
+        out=out,
+        # only outer-ring accelerations need the right-hand side: evaluate just its forces
+        outer_only=_outer_only(model, obs_kind, obs_index),
+        peak_kind=np.asarray(peak_kind).astype(np.int64),
+        peak_index=np.asarray(peak_index).astype(np.int64),
+        peak=np.full(len(peak_kind), -np.inf),
     )
-    obs_kind = obs_kind.astype(np.int64)
-    obs_index = obs_index.astype(np.int64)
-    out = np.zeros((n_record, obs_kind.shape[0]))
-    stats = np.zeros(integrator.N_STATS)
-    stats[integrator.MIN_STEP] = np.inf
-    chunk = np.zeros(integrator.N_STATS)
+    options = integrator.Options(
+        atol=atol, rtol=rel, first_step=1e-7, max_step=sim.max_step_s, min_step=1e-13, max_steps=0
+    )
     y = model.y0.copy()
-    y_final = np.zeros_like(y)
-    scratch, contact, contact_tmp = integrator.new_scratch(y.shape[0], model.layout.n_balls)
+    workspace = integrator.new_workspace(y.shape[0], model.layout.n_balls)
+    stats = integrator.IntegrationStats()
     per_chunk = max(1, int(round(CHUNK_S / record_dt)))
-    t, h, done, status = t0, 1e-7, 0, integrator.OK
+    t, done = t0, 0
     jit_cache.announce_compile(integrator.integrate)  # so that the first run does not look hung
-    while t < t_end and status == integrator.OK:
+    while t < t_end and stats.status == integrator.OK:
         upto = min(n_record, done + per_chunk)
         stop = t_end if upto == n_record else record_t0 + (upto - 1) * record_dt
-        chunk[:] = 0.0
-        status = int(
-            integrator.integrate(
-                y,
-                t,
-                stop,
-                record_t0 + done * record_dt,
-                record_dt,
-                upto - done,
-                model.params,
-                obs_kind,
-                obs_index,
-                atol,
-                rel,
-                h,
-                sim.max_step_s,
-                1e-13,
-                int((stop - t) / 2e-8) + 10_000,
-                out[done:upto],
-                chunk,
-                y_final,
-                scratch,
-                contact,
-                contact_tmp,
-                outer_only,
-            )
-        )
-        for k in (integrator.N_RHS, integrator.N_ACCEPTED, integrator.N_REJECTED):
-            stats[k] += chunk[k]
-        stats[integrator.MIN_STEP] = min(stats[integrator.MIN_STEP], chunk[integrator.MIN_STEP])
-        for k in (integrator.MAX_INNER_CONTACT, integrator.MAX_OUTER_CONTACT):
-            stats[k] = max(stats[k], chunk[k])
-        stats[integrator.H_LAST] = chunk[integrator.H_LAST]
-        stats[integrator.T_FAIL] = chunk[integrator.T_FAIL]
-        y[:] = y_final
-        h = chunk[integrator.H_LAST]
+        piece = recording._replace(t0=record_t0 + done * record_dt, out=out[done:upto])
+        options = options._replace(max_steps=int((stop - t) / 2e-8) + 10_000)
+        stats.add(integrator.integrate(y, t, stop, model.params, options, piece, workspace))
+        options = options._replace(first_step=stats.h_last)
         t, done = stop, upto
         if progress is not None:
             progress(min(1.0, (t - t0) / (t_end - t0)))
-    return RawRecord(record_t0, record_dt, out, stats, y.copy(), status)
+    return RawRecord(record_t0, record_dt, out, stats, y.copy(), recording.peak)
 
 
 def _label(scenario: Scenario) -> dict:
@@ -481,58 +474,13 @@ def simulate(
     return simulate_model(build_model(scenario), scenario_yaml, started, progress)
 
 
-def simulate_model(
-    model: Model,
-    scenario_yaml: str = "",
-    started: float | None = None,
-    progress: Callable[[float], None] | None = None,
-) -> SimulationResult:
-    """Integrate a built ``Model`` and return its record (see ``simulate``)."""
-    started = time.perf_counter() if started is None else started
-    scenario = model.scenario
-    sim = scenario.simulation
-    fs = scenario.sensor.sample_rate_hz
-    q = sim.oversampling
-    fs_int = fs * q
-    pad = recording_pad(q)
-
-    names = list(scenario.sensor.channels)
-    kinds, indices, scales = [], [], []
-    for name in names:
-        kind, index, scale = observable(name, model.layout)
-        kinds.append(kind)
-        indices.append(index)
-        scales.append(scale)
-    # diagnostics: the cage speed (the largest contact forces come in the stats)
-    kinds.append(STATE)
-    indices.append(model.layout.vel(CAGE, 2))
-
-    n_out = int(round(sim.duration_s * fs))
-    n_int = n_out * q
-    record_t0 = sim.warmup_s - pad / fs_int
-    t0 = min(0.0, record_t0)
-    t_end = record_t0 + (n_int + 2 * pad - 1) / fs_int
-    raw = integrate_model(
-        model,
-        t_end,
-        record_t0,
-        1.0 / fs_int,
-        n_int + 2 * pad,
-        np.array(kinds),
-        np.array(indices),
-        t0=t0,
-        progress=progress,
-    )
-    if raw.status != integrator.OK:
-        t_fail = raw.stats[integrator.T_FAIL]
-        raise SimulationError(
-            f"the simulation diverged at t = {t_fail:.6g} s: {integrator.STATUS_TEXT[raw.status]}"
-            f" (last step {raw.stats[integrator.H_LAST]:.3g} s after"
-            f" {int(raw.stats[integrator.N_ACCEPTED])} steps); check loads, supports and"
-            " faults, or tighten simulation.rtol",
-            time_s=float(t_fail),
-        )
-
+def _channel_signals(
+    scenario: Scenario, raw: RawRecord, names: list[str], scales: list[float], n_out: int
+) -> dict[str, np.ndarray]:
+    """The channels at the sample rate from the integrator-rate record: scaled, through the
+    sensor path (``sensor.*``), decimated, with the sensor's white noise."""
+    q = scenario.simulation.oversampling
+    fs_int = scenario.sensor.sample_rate_hz * q
     signals = {}
     rng = np.random.default_rng([scenario.seed, 0x5E45])
     noise = scenario.sensor.noise
@@ -558,6 +506,63 @@ def simulate_model(
         if not np.isfinite(y).all():  # never store NaN samples as a finished run
             raise SimulationError(f"channel {name}: the recorded signal is not finite")
         signals[name] = y
+    return signals
+
+
+def simulate_model(
+    model: Model,
+    scenario_yaml: str = "",
+    started: float | None = None,
+    progress: Callable[[float], None] | None = None,
+) -> SimulationResult:
+    """Integrate a built ``Model`` and return its record (see ``simulate``)."""
+    started = time.perf_counter() if started is None else started
+    scenario = model.scenario
+    sim = scenario.simulation
+    fs = scenario.sensor.sample_rate_hz
+    q = sim.oversampling
+    fs_int = fs * q
+    pad = recording_pad(q)
+
+    names = list(scenario.sensor.channels)
+    kinds, indices, scales = [], [], []
+    for name in names:
+        kind, index, scale = observable(name, model.layout)
+        kinds.append(kind)
+        indices.append(index)
+        scales.append(scale)
+    # diagnostics: the cage speed, and the largest contact forces at the step ends
+    kinds.append(STATE)
+    indices.append(model.layout.vel(CAGE, 2))
+    peaks = np.array([CONTACT_MAX, CONTACT_MAX]), np.array([CONTACT_INNER, CONTACT_OUTER])
+
+    n_out = int(round(sim.duration_s * fs))
+    n_int = n_out * q
+    record_t0 = sim.warmup_s - pad / fs_int
+    t0 = min(0.0, record_t0)
+    t_end = record_t0 + (n_int + 2 * pad - 1) / fs_int
+    raw = integrate_model(
+        model,
+        t_end,
+        record_t0,
+        1.0 / fs_int,
+        n_int + 2 * pad,
+        np.array(kinds),
+        np.array(indices),
+        t0=t0,
+        progress=progress,
+        peaks=peaks,
+    )
+    stats = raw.stats
+    if stats.status != integrator.OK:
+        raise SimulationError(
+            f"the simulation diverged at t = {stats.t_fail:.6g} s: {stats.message}"
+            f" (last step {stats.h_last:.3g} s after {stats.n_accepted} steps); check loads,"
+            " supports and faults, or tighten simulation.rtol",
+            time_s=stats.t_fail,
+        )
+
+    signals = _channel_signals(scenario, raw, names, scales, n_out)
     core = slice(pad, pad + n_int)
     n_obs = len(names)
     cage_hz = raw.values[core, n_obs] / (2 * math.pi)
@@ -567,12 +572,12 @@ def simulate_model(
         mean_cage_speed_hz=mean_cage,
         kinematic_cage_speed_hz=model.kinematic_cage_speed_hz,
         cage_slip=1.0 - mean_cage / model.kinematic_cage_speed_hz,
-        max_inner_contact_n=float(raw.stats[integrator.MAX_INNER_CONTACT]),
-        max_outer_contact_n=float(raw.stats[integrator.MAX_OUTER_CONTACT]),
-        rhs_evaluations=int(raw.stats[integrator.N_RHS]),
-        accepted_steps=int(raw.stats[integrator.N_ACCEPTED]),
-        rejected_steps=int(raw.stats[integrator.N_REJECTED]),
-        min_step_s=float(raw.stats[integrator.MIN_STEP]),
+        max_inner_contact_n=float(raw.peaks[0]),
+        max_outer_contact_n=float(raw.peaks[1]),
+        rhs_evaluations=stats.n_rhs,
+        accepted_steps=stats.n_accepted,
+        rejected_steps=stats.n_rejected,
+        min_step_s=stats.min_step,
         wall_time_s=wall,
     )
     return SimulationResult(

@@ -237,5 +237,5 @@ def test_dense_output_follows_a_damped_oscillator_between_steps():
     wd = w * np.sqrt(1 - zeta**2)
     exact = 1e-6 * np.exp(-zeta * w * t) * (np.cos(wd * t) + zeta * w / wd * np.sin(wd * t))
     err = np.abs(raw.values[:, 0] - exact).max()
-    print(f"dense output: {err:.2e} m over {int(raw.stats[1])} steps")
+    print(f"dense output: {err:.2e} m over {raw.stats.n_accepted} steps")
     assert err < 2e-9
