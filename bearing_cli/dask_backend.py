@@ -84,6 +84,8 @@ class DaskBackend:
         self.cluster = cluster
         self.max_tries = max_tries
         self._no_workers_since: float | None = None
+        # the most futures this backend held at once (back-pressure, for diagnostics)
+        self.peak_in_flight = 0
 
     @classmethod
     def connect(cls, address: str, timeout_s: float | None = None) -> DaskBackend:
@@ -201,6 +203,7 @@ class DaskBackend:
                     return
                 key = f"bearing-run-{run.run_id}{suffix}"
                 pending[self.client.submit(task, run.run_id, run.resolved, key=key)] = run
+                self.peak_in_flight = max(self.peak_in_flight, len(pending))
 
         refill()
         while pending:

@@ -120,13 +120,15 @@ def test_worker_killed_mid_sweep_loses_and_duplicates_nothing(tmp_path, client, 
 
     def echo(message: str) -> None:
         lines.append(message)
-        # back-pressure: never more futures than IN_FLIGHT_PER_THREAD per worker thread
-        assert len(client.futures) <= IN_FLIGHT_PER_THREAD * 2
         if message.startswith("[1/"):
             os.kill(victim, signal.SIGKILL)
 
     out = tmp_path / "dask.h5"
-    summary = run_sweep(plan_of(), out, backend=DaskBackend(client), echo=echo, tty=False)
+    backend = DaskBackend(client)
+    summary = run_sweep(plan_of(), out, backend=backend, echo=echo, tty=False)
+    # back-pressure: exactly IN_FLIGHT_PER_THREAD futures per worker thread at most, counted
+    # by the backend itself (client.futures lags: Future.release() is asynchronous)
+    assert backend.peak_in_flight == IN_FLIGHT_PER_THREAD * 2
     assert summary.exit_code == 0 and summary.computed == N_RUNS, summary.failed
     progress = [line.split()[2] for line in lines if line.startswith("[")]
     assert len(progress) == N_RUNS and sorted(progress) == sorted(plan_of().run_ids)
