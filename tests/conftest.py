@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import copy
+from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 
+from bearing_cli.dataset import load
 from bearing_cli.scenario import scenario_from_dict
 
 BASE = {
@@ -87,3 +90,21 @@ def tiny_dataset(tmp_path_factory):
     summary = run_sweep(load_plan(d / "sweep.yaml"), d / "data.h5", n_jobs=1, echo=lambda m: None)
     assert not summary.failed
     return d / "data.h5"
+
+
+def assert_same_signals(a: Path, b: Path) -> None:
+    """Two datasets hold the same runs (tables equal but for the wall times) and every
+    signal dataset of every run is equal, values and dtype (bit-identity across backends,
+    shards and resumes)."""
+
+    runs_a, signals_a = load(a)
+    runs_b, signals_b = load(b)
+    cols = [c for c in runs_a.columns if c != "wall_time_s"]
+    pd.testing.assert_frame_equal(runs_a[cols], runs_b[cols])
+    assert sorted(signals_a) == sorted(signals_b)
+    with signals_a, signals_b:
+        for rid in signals_a:
+            assert signals_a.channels(rid) == signals_b.channels(rid)
+            for channel in signals_a.channels(rid):
+                x, y = signals_a[rid, channel], signals_b[rid, channel]
+                assert x.dtype == y.dtype and np.array_equal(x, y), (rid, channel)

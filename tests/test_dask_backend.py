@@ -12,10 +12,7 @@ import socket
 import subprocess
 import sys
 import time
-from pathlib import Path
 
-import numpy as np
-import pandas as pd
 import pytest
 import yaml
 from typer.testing import CliRunner
@@ -23,6 +20,7 @@ from typer.testing import CliRunner
 distributed = pytest.importorskip("distributed")
 
 import dask  # noqa: E402
+from conftest import assert_same_signals  # noqa: E402
 from dask_crash import CRASHING_NAME, RAISING_NAME, simulate_or_crash  # noqa: E402
 
 from bearing_cli.cli import app  # noqa: E402
@@ -57,22 +55,6 @@ def sweep_cli(*args):
 
 def quiet(_message: str) -> None:
     pass
-
-
-def assert_same_signals(a: Path, b: Path) -> None:
-    """Every signal dataset of every run is equal (values and dtype), and the tables agree
-    but for the wall times."""
-    runs_a, signals_a = load(a)
-    runs_b, signals_b = load(b)
-    cols = [c for c in runs_a.columns if c != "wall_time_s"]
-    pd.testing.assert_frame_equal(runs_a[cols], runs_b[cols])
-    assert sorted(signals_a) == sorted(signals_b)
-    with signals_a, signals_b:
-        for rid in signals_a:
-            assert signals_a.channels(rid) == signals_b.channels(rid)
-            for channel in signals_a.channels(rid):
-                x, y = signals_a[rid, channel], signals_b[rid, channel]
-                assert x.dtype == y.dtype and np.array_equal(x, y), (rid, channel)
 
 
 @pytest.fixture(scope="module")

@@ -14,6 +14,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
+from conftest import assert_same_signals
 from typer.testing import CliRunner
 
 from bearing_cli.cli import app
@@ -50,18 +51,6 @@ def sweep(out, speeds=SPEEDS, **kwargs):
     return run_sweep(plan_of(speeds), out, n_jobs=1, tty=False, echo=lambda m: None, **kwargs)
 
 
-def assert_same_dataset(a, b):
-    runs_a, signals_a = load(a)
-    runs_b, signals_b = load(b)
-    cols = [c for c in runs_a.columns if c != "wall_time_s"]
-    pd.testing.assert_frame_equal(runs_a[cols], runs_b[cols])
-    assert sorted(signals_a) == sorted(signals_b)
-    with signals_a, signals_b:
-        for rid in signals_a:
-            for channel in signals_a.channels(rid):
-                assert np.array_equal(signals_a[rid, channel], signals_b[rid, channel])
-
-
 def shard_names(out):
     return sorted(p.name for p in shards.our_shards(out).values())
 
@@ -87,7 +76,7 @@ def test_shards_and_index_read_like_one_file(tmp_path, one_file):
     assert sorted(np.bincount(list(index.shard_of.values()))) == [2, 4]
     with h5py.File(out, "r") as f:
         assert len(f["runs"]) == 0  # the index holds the tables, the shards the samples
-    assert_same_dataset(out, one_file)
+    assert_same_signals(out, one_file)
     _, signals = load(out)
     rid = next(iter(signals))
     assert signals.location(rid)[0].name == index.files[index.shard_of[rid]]
@@ -121,7 +110,7 @@ def test_sigkill_then_resume_reuses_the_sealed_shards(tmp_path, one_file):
             assert len(f["runs"]) == 2
     summary = sweep(out, shard_size=2)
     assert summary.computed <= 4 and summary.reused >= 2
-    assert_same_dataset(out, one_file)
+    assert_same_signals(out, one_file)
     assert shard_names(out) == sorted(shards.read_index(out).files)  # no orphan left
     assert not parts_dir(out).exists()
 
@@ -146,4 +135,4 @@ def test_back_to_one_file(tmp_path, one_file):
     summary = sweep(out, shard_size=0)
     assert summary.computed == 0 and not summary.up_to_date
     assert not shards.is_index(out) and shard_names(out) == []
-    assert_same_dataset(out, one_file)
+    assert_same_signals(out, one_file)
