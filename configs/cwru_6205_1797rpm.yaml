@@ -27,6 +27,12 @@ simulation:
   # scatter and costs dopri5 nothing here: its step is set by stability, not accuracy
   # (docs/integrators.md)
   rtol: 1.0e-5
+  # method: dopri5 (the default). ark436l2sa at this rtol agrees with dopri5 at 1e-6 over
+  # 24 independent starts on every run below in band and in the defects' envelope lines,
+  # with 2.2-2.6x fewer steps, but at 48 kHz its recorded acceleration (not its trajectory)
+  # carries extra shaft-rate content (10-500 Hz +2.7 dB healthy, +9.7 dB on the inner race's
+  # y, its 1x line +28 dB), so it is not used here (docs/integrators.md, "The config's other
+  # runs")
 seed: 1797
 sweep:
   grid:

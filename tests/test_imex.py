@@ -209,6 +209,63 @@ def test_ball_damping_blocks_are_those_of_the_full_jacobian():
     np.testing.assert_allclose(part.damping.ball, full.damping.ball, rtol=1e-14, atol=0.0)
 
 
+def _cwru_defect(name):
+    """The faults of the CWRU config's sweep run called ``name``."""
+    zipped = yaml.safe_load((CONFIGS / "cwru_6205_1797rpm.yaml").read_text())["sweep"]["zip"][0]
+    return zipped["faults"][zipped["name"].index(name)]
+
+
+def _bpfo(fr, fc, g):
+    return [q * g.n_balls * fc for q in (1, 2)]
+
+
+def _bpfi_and_sidebands(fr, fc, g):
+    bpfi = g.n_balls * (fr - fc)
+    return [bpfi, 2 * bpfi, bpfi - fr, bpfi + fr]
+
+
+def _ball_lines(fr, fc, g):
+    two_bsf = 2 * fc * g.outer_race_radius_m / g.ball_radius_m
+    return [fc, two_bsf, two_bsf - fc, two_bsf + fc]
+
+
+def _cwru_envelope_lines(faults, lines_hz, method, rtol=None, starts=4):
+    """The CWRU rig at 12 kHz with ``faults``, noise off, ``starts`` independent starts of
+    0.5 s (``tests/starts.py``, family 0) with ``method`` (at ``rtol``, else the config's):
+    the envelope spectrum (1-5 kHz band) of accel_y at ``lines_hz(fr, fc, geometry)`` (the
+    shaft rate and the simulated cage speed), means over the starts of each line's
+    frequency and amplitude, shape (lines, 2)."""
+    from starts import independent_start
+
+    from bearing_cli.surfaces import envelope_spectrum, peak_near
+
+    data = yaml.safe_load((CONFIGS / "cwru_6205_1797rpm.yaml").read_text())
+    data.pop("sweep")
+    data["faults"] = faults
+    data["sensor"]["noise"] = {"accel_rms_m_s2": 0.0}
+    data["simulation"].update(duration_s=0.5, method=method)
+    if rtol is not None:
+        data["simulation"]["rtol"] = rtol
+    sc = scenario_from_dict(data, f"cwru {method}")
+    per_start = []
+    for k in range(starts):
+        model = independent_start(build_model(sc), (0, k))
+        r = simulate_model(model)
+        fr, fc = r.parameters["shaft_speed_hz"], r.diagnostics.mean_cage_speed_hz
+        f, env = envelope_spectrum(r.signals["outer_ring.accel_y"], r.sample_rate_hz, (1e3, 5e3))
+        per_start.append(
+            [peak_near(f, env, f0, 3 * f[1]) for f0 in lines_hz(fr, fc, model.geometry)]
+        )
+    return np.mean(per_start, axis=0)
+
+
+def _assert_lines_agree(ref, got, level_tol_db):
+    """Each line's frequency within 1 % and level within its ``level_tol_db``."""
+    for (f_ref, a_ref), (f_got, a_got), tol_db in zip(ref, got, level_tol_db, strict=True):
+        assert abs(f_got / f_ref - 1) < 0.01
+        assert abs(20 * np.log10(a_got / a_ref)) < tol_db
+
+
 def test_cwru_defect_envelope_lines_agree_with_the_reference():
     """The CWRU rig at 12 kHz with the 0.18 mm (0.007 in) outer-race defect in the load
     zone, four independent starts of 0.5 s (``tests/starts.py``): the envelope spectrum
@@ -219,34 +276,52 @@ def test_cwru_defect_envelope_lines_agree_with_the_reference():
     frequencies +0.01 to +0.04 % (+-0.03 %), BPFO level +0.01 to +0.17 dB (+-0.1-0.2 dB),
     2 x BPFO -0.36 to +0.20 dB (+-0.14-0.18 dB): the issue's 0.5 dB holds for the BPFO line
     with 1.6 standard errors to spare in the worst family; its harmonic, weaker and more
-    scattered, gets 0.75 dB, as in ``test_method_agreement``."""
-    from starts import independent_start
+    scattered, gets 0.75 dB, as in ``test_method_agreement``. (Session 7, two families of
+    12 starts: a start's BPFO level scatters by 0.22 dB, 2 x BPFO by 0.31 dB, so three
+    standard errors of a four-start difference are 0.47 and 0.66 dB.)"""
+    faults = _cwru_defect("outer race 0.007 in @ 6:00")
+    ref = _cwru_envelope_lines(faults, _bpfo, "dopri5", 1e-6)
+    ark = _cwru_envelope_lines(faults, _bpfo, imex.NAME)
+    _assert_lines_agree(ref, ark, (0.5, 0.75))
 
-    from bearing_cli.surfaces import envelope_spectrum, peak_near
 
-    data = yaml.safe_load((CONFIGS / "cwru_6205_1797rpm.yaml").read_text())
-    data.pop("sweep")
-    data["faults"] = [
-        {"kind": "local_defect", "surface": "outer_race", "position_deg": 270, "width_mm": 0.1778}
-    ]
-    data["sensor"]["noise"] = {"accel_rms_m_s2": 0.0}
-    data["simulation"]["duration_s"] = 0.5
-    lines = {}
-    for method, rtol in (("dopri5", 1e-6), (imex.NAME, None)):
-        sim = dict(data["simulation"], method=method)
-        if rtol is not None:
-            sim["rtol"] = rtol
-        sc = scenario_from_dict({**data, "simulation": sim}, f"cwru defect {method}")
-        per_start = []
-        for k in range(4):
-            r = simulate_model(independent_start(build_model(sc), (0, k)))
-            bpfo = r.parameters["geometry"]["n_balls"] * r.diagnostics.mean_cage_speed_hz
-            f, env = envelope_spectrum(
-                r.signals["outer_ring.accel_y"], r.sample_rate_hz, (1e3, 5e3)
-            )
-            per_start.append([peak_near(f, env, q * bpfo, 3 * f[1]) for q in (1, 2)])
-        lines[method] = np.mean(per_start, axis=0)
-    for q, tol_db in ((0, 0.5), (1, 0.75)):
-        (f_ref, a_ref), (f_ark, a_ark) = lines["dopri5"][q], lines[imex.NAME][q]
-        assert abs(f_ark / f_ref - 1) < 0.01
-        assert abs(20 * np.log10(a_ark / a_ref)) < tol_db
+# a start's level scatter of each line in dB (session 7: two seed families of 12 starts of
+# 0.5 s, both methods pooled; scripts/method_agreement_cwru.py), and the tolerance: three
+# standard errors of the difference of two four-start means, 3 sqrt(2) sd / 2, rounded up
+INNER_RACE_LINES_SD_DB = (0.49, 0.71, 0.53, 0.45)  # BPFI, 2 BPFI, BPFI - fr, BPFI + fr
+BALL_LINES_SD_DB = (0.34, 0.38, 0.43, 0.40)  # fc, 2 BSF, 2 BSF - fc, 2 BSF + fc
+
+
+def _three_se_of_four_start_difference(sd_db):
+    return tuple(np.ceil(30 * np.sqrt(2) * sd / 2) / 10 for sd in sd_db)
+
+
+@pytest.mark.parametrize(
+    ("name", "lines_hz", "sd_db"),
+    [
+        ("inner race 0.007 in", _bpfi_and_sidebands, INNER_RACE_LINES_SD_DB),
+        ("ball 0.007 in", _ball_lines, BALL_LINES_SD_DB),
+    ],
+    ids=["inner_race", "ball"],
+)
+def test_cwru_inner_race_and_ball_envelope_lines_agree_with_the_reference(name, lines_hz, sd_db):
+    """The config's other two 0.007 in defects at 12 kHz, as the outer race above: the
+    inner race's BPFI = Z (fr - fc), its harmonic and the shaft sidebands BPFI +- fr (the
+    defect turns through the load zone once a revolution); the ball's 2 x BSF (BSF = fc r_o
+    / r_b, the ball's spin relative to the cage; the defect meets both races once a spin),
+    its cage sidebands 2 x BSF +- fc and the cage line fc (the ball carries the defect round
+    the load zone). ark436l2sa at the config's rtol 1e-5 against dopri5 at 1e-6, four
+    independent starts of 0.5 s: frequencies within 1 % (the issue's; a start scatters by
+    0.02-0.1 %), levels within three standard errors of the difference of the four-start
+    means from the measured scatter (``INNER_RACE_LINES_SD_DB``, ``BALL_LINES_SD_DB``):
+    1.1, 1.6, 1.2, 1.0 dB (inner race), 0.8, 0.9, 1.0, 0.9 dB (ball). Over 24 starts
+    (``scripts/method_agreement_cwru.py``, families 0 and 1) every difference is within
+    -0.45..+0.39 dB and the issue's 0.5 dB; four starts cannot test 0.5 dB. The ball's own
+    BSF line stands no higher than the envelope floor (not a statistic, not tested). What
+    fails it: ark's defect 30 % wider (+2.2 to +3.0 dB on every line, as on the outer race);
+    ark at rtol 1e-3 passes (within 0.45 dB): these lines see the impacts, not the
+    integration tolerance (docs/integrators.md)."""
+    faults = _cwru_defect(name)
+    ref = _cwru_envelope_lines(faults, lines_hz, "dopri5", 1e-6)
+    ark = _cwru_envelope_lines(faults, lines_hz, imex.NAME)
+    _assert_lines_agree(ref, ark, _three_se_of_four_start_difference(sd_db))
