@@ -352,7 +352,7 @@ class SensorSpec(_Model):
 
 
 class SimulationSpec(_Model):
-    added_fields = ("method",)
+    added_fields = ("method", "acceleration")
 
     duration_s: Annotated[float, Field(gt=0, le=100)] = Field(description="length of the record, s")
     warmup_s: Annotated[float, Field(ge=0, le=10)] = Field(
@@ -373,6 +373,16 @@ class SimulationSpec(_Model):
         " ros34pw2 (linearly implicit Rosenbrock-W 3(2) that steps over the balls' contact"
         " modes) or ark436l2sa (additive IMEX Runge-Kutta 4(3), only the balls' spin"
         " relaxation implicit); docs/integrators.md",
+    )
+    acceleration: Literal["sampled", "averaged"] = Field(
+        "sampled",
+        description="how acceleration channels are recorded at the integrator rate: sampled"
+        " (force over mass at each instant; content above half that rate, such as the balls'"
+        " contact modes and edge impacts, aliases into the record) or averaged (the"
+        " fourth-order central second difference of the dense output's displacement: the"
+        " acceleration averaged over +-2 instants, so every impact's impulse is counted and"
+        " nothing above the rate folds back unattenuated; no kernel evaluation at the"
+        " recording instants); docs/model.md",
     )
 
 

@@ -9,6 +9,7 @@ it with the compiled Dormand-Prince integrator, records the observables at
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable
@@ -51,6 +52,7 @@ ATOL_LENGTH_M = 1e-5  # rtol 1e-5 -> 0.1 nm, against contact deflections of um
 ATOL_VELOCITY_M_S = 1.0
 ATOL_ANGLE_RAD = 1.0
 ATOL_ANGULAR_RATE_RAD_S = 1e3
+STENCIL_HALF_WIDTH = 2  # instants each side of an averaged acceleration (averaged_acceleration)
 # The rings' (and housing's) centre velocities are what the sensor records: their
 # vibration is 1e-4-1e-2 m/s (a few m/s^2 at 5 kHz to ~100 m/s^2 at 1 kHz). With the
 # 1 m/s scale of the other velocities, rtol 1e-4 let errors of the recorded quantity's own
@@ -211,6 +213,38 @@ def integrate_model(
     return RawRecord(record_t0, record_dt, out, stats, y.copy(), recording.peak)
 
 
+def averaged_acceleration(x: np.ndarray, dt: float) -> np.ndarray:
+    """The acceleration of displacement samples ``x`` (spacing ``dt``) by the fourth-order
+    central second difference, at ``x[2:-2]``'s instants:
+
+        a_k = (-x[k-2] + 16 x[k-1] - 30 x[k] + 16 x[k+1] - x[k+2]) / (12 dt^2).
+
+    Since ``x'' = a`` exactly, this is the true acceleration averaged over +-2 dt with the
+    weights ``(4 T_1 - T_2) / 3`` (``T_m``: the unit triangle of half-width ``m dt``), so an
+    impulse anywhere in the window is counted with its whole area, and the sum of ``a_k
+    dt`` over the record is its velocity change. As a filter on a tone of angular frequency
+    ``w`` its gain is ``(30 - 32 cos(w dt) + 2 cos(2 w dt)) / (12 (w dt)^2) = 1 - (w
+    dt)^4 / 90 + ...`` (-0.02 dB at the record's band edge for oversampling 4), falling
+    like ``(w dt)^-2`` above the sampling rate, where a point sample's stays 1
+    (Abramowitz & Stegun 25.3.24 for the stencil)."""
+    x = np.asarray(x, dtype=float)
+    return (-x[:-4] + 16.0 * x[1:-3] - 30.0 * x[2:-2] + 16.0 * x[3:-1] - x[4:]) / (12.0 * dt * dt)
+
+
+def _with_averaged_accelerations(
+    raw: RawRecord, averaged: list[bool], margin: int, dt: float
+) -> RawRecord:
+    """``raw`` with its recorded displacements of averaged channels turned into
+    accelerations (``averaged_acceleration``) and every observable cut to the record
+    without the stencil's ``margin`` instants at each end."""
+    core = slice(margin, raw.values.shape[0] - margin)
+    values = raw.values[core].copy()
+    for m, average in enumerate(averaged):
+        if average:
+            values[:, m] = averaged_acceleration(raw.values[:, m], dt)
+    return dataclasses.replace(raw, t0=raw.t0 + margin * dt, values=values)
+
+
 def _label(scenario: Scenario) -> dict:
     return scenario_label(scenario.faults, scenario.operating.unbalance_n)
 
@@ -308,12 +342,17 @@ def simulate_model(
     pad = recording_pad(q)
 
     names = list(scenario.sensor.channels)
-    kinds, indices, scales = [], [], []
+    kinds, indices, scales, averaged = [], [], [], []
     for name in names:
         kind, index, scale = observable(name, model.layout)
+        # an acceleration is the derivative of a velocity: record its displacement instead
+        average = sim.acceleration == "averaged" and kind == DERIVATIVE
+        if average:
+            kind, index = STATE, index - model.layout.n_dof
         kinds.append(kind)
         indices.append(index)
         scales.append(scale)
+        averaged.append(average)
     # diagnostics: the cage speed, and the largest contact forces at the step ends
     kinds.append(STATE)
     indices.append(model.layout.vel(CAGE, PHI))
@@ -321,21 +360,25 @@ def simulate_model(
 
     n_out = int(round(sim.duration_s * fs))
     n_int = n_out * q
-    record_t0 = sim.warmup_s - pad / fs_int
+    # the averaged accelerations' stencil reaches this many instants beyond the record's
+    margin = STENCIL_HALF_WIDTH if any(averaged) else 0
+    record_t0 = sim.warmup_s - (pad + margin) / fs_int
     t0 = min(0.0, record_t0)
-    t_end = record_t0 + (n_int + 2 * pad - 1) / fs_int
+    t_end = record_t0 + (n_int + 2 * (pad + margin) - 1) / fs_int
     raw = integrate_model(
         model,
         t_end,
         record_t0,
         1.0 / fs_int,
-        n_int + 2 * pad,
+        n_int + 2 * (pad + margin),
         np.array(kinds),
         np.array(indices),
         t0=t0,
         progress=progress,
         peaks=peaks,
     )
+    if margin:
+        raw = _with_averaged_accelerations(raw, averaged, margin, 1.0 / fs_int)
     stats = raw.stats
     if stats.status != integrator.OK:
         raise SimulationError(

@@ -33,6 +33,13 @@ simulation:
   # carries extra shaft-rate content (10-500 Hz +2.7 dB healthy, +9.7 dB on the inner race's
   # y, its 1x line +28 dB), so it is not used here (docs/integrators.md, "The config's other
   # runs")
+  # averaged: the accelerations are second differences of the recorded displacement, not
+  # force over mass sampled at 4 x the rate. Sampled, a 12 kHz record folds the balls'
+  # contact modes and the edge impacts (48 kHz before the FIR) into its low band: on the
+  # same trajectory 5-1000 Hz read +13 to +61 dB above the converged record and a defect's
+  # kurtosis up to 55 % high; averaged, oversampling 4 agrees with 32 within 0.02 dB in every
+  # band (scripts/aliasing.py; docs/model.md, "How accelerations are recorded")
+  acceleration: averaged
 seed: 1797
 sweep:
   grid:

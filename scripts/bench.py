@@ -21,7 +21,10 @@ times (default 5) in turn and each one's fastest run is kept. The last line is
 
 (the first three for the healthy paper case, the last two for the CWRU rig at 12 kHz).
 ``--method NAME`` sets ``simulation.method`` in every case, once the scenario has that
-field. Usage: ``python scripts/bench.py [--duration 1.0] [--repeat 5] [--method dopri5]``.
+field; ``--acceleration sampled|averaged`` sets ``simulation.acceleration`` likewise (the
+CWRU cases take their config's, ``averaged``; the paper configs' is ``sampled``). Usage:
+``python scripts/bench.py [--duration 1.0] [--repeat 5] [--method dopri5] [--acceleration
+averaged]``.
 """
 
 from __future__ import annotations
@@ -53,22 +56,31 @@ CWRU_CASES = {
 CWRU_RATE_HZ = 12_000
 
 
-def _with(scenario: Scenario, duration: float, method: str | None) -> Scenario:
-    """``scenario`` recording ``duration`` s, with ``simulation.method`` if given (validated
-    again, so a method the scenario does not know is refused)."""
+def _with(
+    scenario: Scenario, duration: float, method: str | None, acceleration: str | None = None
+) -> Scenario:
+    """``scenario`` recording ``duration`` s, with ``simulation.method`` and
+    ``simulation.acceleration`` if given (validated again, so a value the scenario does not
+    know is refused)."""
     data = scenario.model_dump(mode="json")
     data["simulation"]["duration_s"] = duration
     if method is not None:
         data["simulation"]["method"] = method
+    if acceleration is not None:
+        data["simulation"]["acceleration"] = acceleration
     return Scenario.model_validate(data)
 
 
-def paper_scenario(config: str, duration: float, method: str | None = None) -> Scenario:
+def paper_scenario(
+    config: str, duration: float, method: str | None = None, acceleration: str | None = None
+) -> Scenario:
     """A paper config with its record shortened or lengthened to ``duration`` s."""
-    return _with(load_scenario(CONFIGS / config), duration, method)
+    return _with(load_scenario(CONFIGS / config), duration, method, acceleration)
 
 
-def cwru_scenario(name: str, duration: float, method: str | None = None) -> Scenario:
+def cwru_scenario(
+    name: str, duration: float, method: str | None = None, acceleration: str | None = None
+) -> Scenario:
     """The 12 kHz run called ``name`` of the CWRU config's sweep (``healthy``, ``outer race
     0.007 in @ 6:00`` ...), its derived seed kept, recording ``duration`` s."""
     plan = load_plan(CONFIGS / CWRU_CONFIG)
@@ -77,13 +89,19 @@ def cwru_scenario(name: str, duration: float, method: str | None = None) -> Scen
         for r in plan.runs
         if r.point["name"] == name and r.point["sensor.sample_rate_hz"] == CWRU_RATE_HZ
     ]
-    return _with(run.scenario(), duration, method)
+    return _with(run.scenario(), duration, method, acceleration)
 
 
-def all_scenarios(duration: float, method: str | None = None) -> dict[str, Scenario]:
+def all_scenarios(
+    duration: float, method: str | None = None, acceleration: str | None = None
+) -> dict[str, Scenario]:
     """Every bench case, paper cases first, by label."""
-    cases = {label: paper_scenario(c, duration, method) for label, c in PAPER_CASES.items()}
-    cases |= {label: cwru_scenario(n, duration, method) for label, n in CWRU_CASES.items()}
+    cases = {
+        label: paper_scenario(c, duration, method, acceleration) for label, c in PAPER_CASES.items()
+    }
+    cases |= {
+        label: cwru_scenario(n, duration, method, acceleration) for label, n in CWRU_CASES.items()
+    }
     return cases
 
 
@@ -181,6 +199,11 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=5, help="runs per case (best kept)")
     parser.add_argument("--method", default=None, help="simulation.method of every case")
     parser.add_argument(
+        "--acceleration",
+        default=None,
+        help="simulation.acceleration of every case (sampled or averaged; default: the configs')",
+    )
+    parser.add_argument(
         "--skip-solve-ivp",
         action="store_true",
         help="leave out the solve_ivp reference (speedup_vs_solve_ivp=nan)",
@@ -191,11 +214,13 @@ def main() -> None:
         f" python {platform.python_version()}; one core (numba is single-threaded)"
     )
     print(f"method: {_method(args.method)}")
+    if args.acceleration is not None:
+        print(f"acceleration: {args.acceleration}")
     t0 = time.perf_counter()
-    for scenario in all_scenarios(0.01, args.method).values():
+    for scenario in all_scenarios(0.01, args.method, args.acceleration).values():
         simulate(scenario)
     print(f"warm-up (compile or cache load, 10 ms of each case): {time.perf_counter() - t0:.1f} s")
-    cases = run_cases(all_scenarios(args.duration, args.method), args.repeat)
+    cases = run_cases(all_scenarios(args.duration, args.method, args.acceleration), args.repeat)
     cwru_healthy, cwru_defect = CWRU_CASES
     pairs = [(label, "healthy") for label in list(PAPER_CASES)[1:]] + [(cwru_defect, cwru_healthy)]
     for label, base in pairs:

@@ -621,6 +621,20 @@ MUTANTS: tuple[Mutant, ...] = (
         ("tests/test_sweep.py::test_ids_are_stable_across_processes",),
     ),
     Mutant(
+        "simulation.averaged_stencil_second_order",
+        SIM,
+        "-x[:-4] + 16.0 * x[1:-3] - 30.0 * x[2:-2] + 16.0 * x[3:-1] - x[4:]",
+        "12.0 * (x[1:-3] - 2.0 * x[2:-2] + x[3:-1])",
+        ("tests/test_averaged_acceleration.py",),
+    ),
+    Mutant(
+        "simulation.averaged_acceleration_sampled_anyway",
+        SIM,
+        'average = sim.acceleration == "averaged" and kind == DERIVATIVE',
+        "average = False",
+        ("tests/test_averaged_acceleration.py",),
+    ),
+    Mutant(
         "dataset.seeds_ignore_the_repeat",
         IDENT,
         """f'{{"base_seed":{canonical_json(self._base_seed)},"repeat":{repeat},'""",

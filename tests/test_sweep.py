@@ -213,8 +213,9 @@ def test_sweeping_the_seed_keeps_the_given_value_in_its_own_column():
 # or every existing dataset would be simulated again on its next resume or cron run.
 PINNED_RUN_IDS = {
     "demo_sweep.yaml": ("99e5b5a3d58d9370", 158111436469693298, "9ff2c0b7504e2eaa"),
-    # remade on purpose once, when the config's rtol went to 1e-5 (converged on this rig)
-    "cwru_6205_1797rpm.yaml": ("662ecb8acf239fbd", 7467768367601848270, "8d16b83282b26c8b"),
+    # remade on purpose twice: when the config's rtol went to 1e-5 (converged on this rig),
+    # and when its accelerations became averaged (the sampled ones aliased the impacts)
+    "cwru_6205_1797rpm.yaml": ("687bcbc9c169012a", 7393333458307680354, "1797b346dfa2c559"),
 }
 
 
