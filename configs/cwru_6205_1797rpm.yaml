@@ -27,16 +27,17 @@ simulation:
   # scatter and costs dopri5 nothing here: its step is set by stability, not accuracy
   # (docs/integrators.md)
   rtol: 1.0e-5
-  # method: dopri5 (the default). ark436l2sa at this rtol agrees with dopri5 at 1e-6 over
-  # 24 independent starts on every run below in band and in the defects' envelope lines,
-  # with 2.2-2.6x fewer steps, but at 48 kHz its recorded acceleration (not its trajectory)
-  # carries extra shaft-rate content (10-500 Hz +2.7 dB healthy, +9.7 dB on the inner race's
-  # y, its 1x line +28 dB), so it is not used here (docs/integrators.md, "The config's other
-  # runs")
+  # ark436l2sa (IMEX, the balls' damping implicit) agrees with dopri5 at rtol 1e-6 on every
+  # run below over 2 x 12 independent starts (in band, 10-500 Hz, every envelope line of the
+  # defects) and takes 2.2-2.6x fewer steps, 1.9-2.5x fewer evaluations. Its one
+  # disagreement, extra shaft-rate content at 48 kHz, was the sampled acceleration, not the
+  # trajectory, and is gone with `acceleration: averaged` (docs/integrators.md, "The config's
+  # other runs")
+  method: ark436l2sa
   # averaged: the accelerations are second differences of the recorded displacement, not
   # force over mass sampled at 4 x the rate. Sampled, a 12 kHz record folds the balls'
   # contact modes and the edge impacts (48 kHz before the FIR) into its low band: on the
-  # same trajectory 5-1000 Hz read +13 to +61 dB above the converged record and a defect's
+  # same trajectory 5-1000 Hz read +4 to +61 dB above the converged record and a defect's
   # kurtosis up to 55 % high; averaged, oversampling 4 agrees with 32 within 0.02 dB in every
   # band (scripts/aliasing.py; docs/model.md, "How accelerations are recorded")
   acceleration: averaged

@@ -190,7 +190,9 @@ def _method(requested: str | None) -> str:
                 " field (only the built-in DOPRI5 integrator)"
             )
         return "dopri5 (built in; the scenario has no simulation.method)"
-    return requested if requested is not None else f"{field.default} (the default)"
+    if requested is not None:
+        return requested
+    return f"each config's (the paper's: {field.default}, the default; the CWRU rig's: its own)"
 
 
 def main() -> None:
