@@ -221,6 +221,27 @@ CATALOG: dict[str, BearingGeometry] = {
         catalog_mass_kg=0.128,
         source="CWRU Bearing Data Center, drive-end bearing specifications",
     ),
+    # 6203-2RS: the CWRU fan-end bearing (6203-2RS JEM SKF). Case Western Reserve University
+    # Bearing Data Center, "Bearing information": 8 balls, Dw 0.2656 in, dm 1.122 in,
+    # 0.6693 x 1.5748 x 0.4724 in (17 x 40 x 12 mm, the ISO 15 boundary of a 6203); its
+    # published orders BPFI 4.9469, BPFO 3.0530, FTF 0.3817 and "rolling element" 3.9874,
+    # which is 2 x BSF (tests/test_geometry.py). Groove ratios assumed (0.52/0.53) as for
+    # the 6205; Pd = 10 um inside ISO 5753-1 group N (CN) for a bore over 10 up to 18 mm
+    # (3-18 um), as for the 6003 of the same bore. Catalogue mass 0.067 kg (SKF, 6203-2RSH).
+    "6203-2RS": BearingGeometry(
+        name="6203-2RS",
+        n_balls=8,
+        ball_diameter_m=0.2656 * _INCH,
+        pitch_diameter_m=1.122 * _INCH,
+        inner_groove_ratio=0.52,
+        outer_groove_ratio=0.53,
+        clearance_m=10e-6,
+        bore_m=0.6693 * _INCH,
+        outer_diameter_m=1.5748 * _INCH,
+        width_m=0.4724 * _INCH,
+        catalog_mass_kg=0.067,
+        source="CWRU Bearing Data Center, fan-end bearing specifications",
+    ),
 }
 
 

@@ -46,6 +46,36 @@ def test_cwru_multipliers_6205():
     assert lookup_bearing("6205") is lookup_bearing("6205-2RS")
 
 
+def test_cwru_fan_end_6203():
+    """The CWRU fan-end 6203-2RS (8 balls, Dw 0.2656 in, dm 1.122 in): the closed forms
+    (Harris & Kotzalas; docs/model.md §2) evaluated here independently to 1e-9, and CWRU's
+    published multipliers BPFI 4.9469, BPFO 3.0530, FTF 0.3817 and 'rolling element'
+    3.9874, which is 2 x BSF (BSF itself is 1.994). Tolerance 2e-4 relative: CWRU quotes
+    FTF to 4 digits (a unit of its last digit is 2.6e-4 of it) and its figures come from
+    dimensions quoted to 4 digits (Dw to 1.9e-4); the largest gap is FTF's, 1.6e-4. The
+    boundary dimensions are the ISO 15 ones of a 6203 (17 x 40 x 12 mm) to CWRU's 1e-4 in."""
+    g = lookup_bearing("6203-2RS")
+    assert lookup_bearing("6203") is g and g.n_balls == 8
+    assert (g.bore_m, g.outer_diameter_m, g.width_m) == pytest.approx(
+        (17e-3, 40e-3, 12e-3), abs=1e-4 * INCH
+    )
+    fs = 29.95
+    gamma = 0.2656 / 1.122
+    ftf = fs / 2 * (1 - gamma)
+    f = kinematic_frequencies(g, fs)
+    assert f.ftf == pytest.approx(ftf, rel=1e-9)
+    assert f.bpfo == pytest.approx(8 * ftf, rel=1e-9)
+    assert f.bpfi == pytest.approx(8 * (fs - ftf), rel=1e-9)
+    assert f.bsf == pytest.approx(fs * 1.122 / (2 * 0.2656) * (1 - gamma**2), rel=1e-9)
+    orders = f.orders
+    assert orders["bpfi"] == pytest.approx(4.9469, rel=2e-4)
+    assert orders["bpfo"] == pytest.approx(3.0530, rel=2e-4)
+    assert orders["ftf"] == pytest.approx(0.3817, rel=2e-4)
+    assert 2 * orders["bsf"] == pytest.approx(3.9874, rel=2e-4)
+    assert not orders["bsf"] == pytest.approx(3.9874, rel=0.1)
+    assert geometry_errors(g) == []
+
+
 INCH = 25.4e-3
 
 
