@@ -42,6 +42,10 @@ ELECTRONIC_WHITE_PSD = (10e-6 * 9.80665) ** 2
 DAMPING_BOUNDS = (0.003, 0.15)  # casings: 0.5-5 %, bolted joints and feet up to ~15 %
 GAIN_BOUNDS = (0.0, 50.0)
 FREQUENCY_SPAN = 0.15  # a mode may move +-15 % from the peak it started at
+# ... and never above the band's top by more than that: a mode far above the band shows in
+# the record only by its skirt (one at 92 kHz fitted the rising top of the fan-end channel's
+# 19 kHz band, beyond the record's 24 kHz Nyquist frequency), and the rig must still be
+# simulated at 12 kHz (modes below 24 kHz)
 LEVEL_BOUNDS = (1e-14, 1e-1)
 
 
@@ -175,9 +179,11 @@ class _ModalFit:
     def bounds(self, theta):
         lo = [np.log(LEVEL_BOUNDS[0]), np.log(self.band[0])]
         hi = [np.log(LEVEL_BOUNDS[1]), np.log(self.band[1])]
+        top = np.log(self.band[1] * (1 + FREQUENCY_SPAN))  # FREQUENCY_SPAN's comment
         for log_f in theta[2::3]:
+            f_hi = min(log_f + np.log(1 + FREQUENCY_SPAN), top)
             lo += [log_f + np.log(1 - FREQUENCY_SPAN), np.log(DAMPING_BOUNDS[0]), 0.0]
-            hi += [log_f + np.log(1 + FREQUENCY_SPAN), np.log(DAMPING_BOUNDS[1]), GAIN_BOUNDS[1]]
+            hi += [f_hi, np.log(DAMPING_BOUNDS[1]), GAIN_BOUNDS[1]]
         return np.array(lo), np.array(hi)
 
     def solve(self, theta, max_nfev):
@@ -404,17 +410,19 @@ def summary_lines(cal: Calibration) -> list[str]:
     return lines
 
 
-def rig_file_text(cal: Calibration, record, priors: str) -> str:
+def rig_file_text(cal: Calibration, record, priors: str, channel: str = "drive_end.accel") -> str:
     """The rig scenario file ``bearing calibrate`` writes: a comment header naming the
     healthy ``record`` (a ``realdata.Recording``), the ``priors`` file and the fit, then
-    the calibrated scenario as YAML, named ``cwru rig (calibrated)``."""
+    the calibrated scenario as YAML, named ``cwru rig (calibrated)``. A ``channel`` other
+    than the drive end's (the one the header has always implied) is named in it."""
     import yaml
 
     source = record.extra
+    read = "" if channel == "drive_end.accel" else f", channel {channel}"
     header = [
         "The CWRU rig, calibrated by `bearing calibrate` on a healthy record only:",
         f"  source {source['source_file']} ({source['source_name']}),"
-        f" sha256 {source['source_sha256']}, {record.speed_rpm:g} rpm, {record.fs:g} Hz",
+        f" sha256 {source['source_sha256']}, {record.speed_rpm:g} rpm, {record.fs:g} Hz{read}",
         f"  priors {priors}",
         *("  " + line for line in summary_lines(cal)),
         "Fault records were never used. See docs/sim2real.md.",

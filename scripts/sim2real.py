@@ -1,17 +1,25 @@
 """The sim-to-real chain on the CWRU rig: calibrate -> sweep -> features -> train -> evaluate.
 
-    python scripts/sim2real.py --out runs/sim2real [--data CWRU_DIR] [-j 2]
+    python scripts/sim2real.py --out runs/sim2real [--data CWRU_DIR] [-j 2] [--end fan]
 
-1. calibrate: the rig (structure, sensor, noise floor) from the healthy record only
-   (``bearing calibrate``); without that command, ``configs/sim2real/cwru_rig.yaml``, else
-   the ``base`` scenario of the domain file;
+``--end`` picks the bearing: ``drive`` (the default: the 6205-2RS, its accelerometer
+``drive_end.accel``, ``configs/sim2real/cwru_rig_priors.yaml`` and ``domain.yaml``) or
+``fan`` (the 6203-2RS, ``fan_end.accel``, ``cwru_fe_rig_priors.yaml`` and
+``domain_fe.yaml``); the procedure is the same.
+
+1. calibrate: the rig (structure, sensor, noise floor) from the end's channel of the
+   healthy record only (``bearing calibrate``); without that command, the shipped rig
+   (``configs/sim2real/cwru_rig.yaml``, ``cwru_fe_rig.yaml``), else the ``base`` scenario
+   of the domain file;
 2. sweep: one sweep per class written from the rig and ``configs/sim2real/domain.yaml``
    (domain randomisation through ``sample:``), ``bearing sweep``;
 3. features: ``bearing features`` of each simulated dataset;
 4. train: ``bearing train`` on the simulated tables only (leaves ``OUT/model.joblib``),
    with a leave-one-condition-out check on held-out simulated runs;
 5. evaluate: ``bearing import cwru`` of every ``.mat`` file of the data folder, then
-   ``bearing evaluate``.
+   ``bearing evaluate``; for the fan end, only the healthy records and those whose fault
+   is at the fan end, read on ``fan_end.accel`` (a drive-end fault record's fan-end
+   bearing is healthy: its label would be wrong there).
 
 Each stage's wall time and the total are printed. Real fault recordings are only read in
 stage 5; the healthy one also in stage 1. Stages whose outputs exist are resumed by the
@@ -28,6 +36,7 @@ import json
 import math
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import typer
@@ -35,8 +44,33 @@ import yaml
 
 REPO = Path(__file__).resolve().parent.parent
 CALIBRATION_CHECK_S = 1.0  # seconds of healthy rig simulated by `bearing calibrate`
-DOMAIN = REPO / "configs" / "sim2real" / "domain.yaml"
-RIG = REPO / "configs" / "sim2real" / "cwru_rig.yaml"
+CONFIGS = REPO / "configs" / "sim2real"
+
+
+@dataclass(frozen=True)
+class End:
+    """One of the rig's two bearings, and what the chain reads and writes for it."""
+
+    channel: str  # the real accelerometer (bearing_cli.realdata names)
+    fault_end: str  # bearing-datasets' fault_end of its fault records
+    priors: Path
+    rig: Path  # the shipped calibrated rig (made by `bearing calibrate`)
+    domain: Path
+    # evaluate only this end's records (healthy, or the fault at this end) on its channel;
+    # the drive end imports every record with every channel, as its logged evaluations did
+    own_records_only: bool = True
+
+
+ENDS = {
+    "drive": End(
+        "drive_end.accel", "DE", CONFIGS / "cwru_rig_priors.yaml", CONFIGS / "cwru_rig.yaml",
+        CONFIGS / "domain.yaml", own_records_only=False,
+    ),
+    "fan": End(
+        "fan_end.accel", "FE", CONFIGS / "cwru_fe_rig_priors.yaml",
+        CONFIGS / "cwru_fe_rig.yaml", CONFIGS / "domain_fe.yaml",
+    ),
+}  # fmt: skip
 
 
 def bearing(*args: object, capture: bool = False) -> str:
@@ -60,6 +94,29 @@ def bearing(*args: object, capture: bool = False) -> str:
     return buffer.getvalue()
 
 
+def merged(base: dict, over: dict) -> dict:
+    """``base`` with ``over`` merged in: mappings key by key, except a range (a mapping
+    with ``dist``), which replaces, as does any other value."""
+    out = dict(base)
+    for key, value in over.items():
+        old = out.get(key)
+        if isinstance(value, dict) and isinstance(old, dict) and "dist" not in value:
+            out[key] = merged(old, value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def read_domain(path: Path) -> dict:
+    """The domain file; one with ``extends: FILE`` (relative to it) is that file with
+    this one's values merged in (``merged``)."""
+    domain = yaml.safe_load(path.read_text())
+    parent = domain.pop("extends", None)
+    if parent is None:
+        return domain
+    return merged(read_domain(path.parent / parent), domain)
+
+
 def has_command(name: str) -> bool:
     from bearing_cli.cli import app
 
@@ -80,22 +137,29 @@ def healthy_record(files: list[Path], pins: dict | None) -> Path:
 
 
 def calibrate(
-    files: list[Path], pins: dict | None, pins_path: Path | None, out: Path, check_s: float
+    files: list[Path],
+    pins: dict | None,
+    pins_path: Path | None,
+    out: Path,
+    check_s: float,
+    end: End,
+    domain: dict,
 ) -> dict:
     """The calibrated rig scenario (a mapping), from the healthy record only."""
-    target = out / "cwru_rig.yaml"
+    target = out / end.rig.name
     if has_command("calibrate"):
         extra = ["--pins", pins_path] if pins_path else []
-        priors = REPO / "configs" / "sim2real" / "cwru_rig_priors.yaml"
         healthy = healthy_record(files, pins)
-        check = ["--simulate-s", check_s]
-        bearing("calibrate", healthy, "-o", target, "--priors", priors, "--force", *check, *extra)
-    elif RIG.is_file():
-        print(f"no `bearing calibrate`: using {RIG.relative_to(REPO)}")
-        target.write_text(RIG.read_text())
+        check = ["--simulate-s", check_s, "--channel", end.channel]
+        bearing(
+            "calibrate", healthy, "-o", target, "--priors", end.priors, "--force", *check, *extra
+        )
+    elif end.rig.is_file():
+        print(f"no `bearing calibrate`: using {end.rig.relative_to(REPO)}")
+        target.write_text(end.rig.read_text())
     else:
         print("no calibrated rig: using the domain file's base scenario (sensor on the ring)")
-        target.write_text(yaml.safe_dump(yaml.safe_load(DOMAIN.read_text())["base"]))
+        target.write_text(yaml.safe_dump(domain["base"]))
     return yaml.safe_load(target.read_text())
 
 
@@ -122,12 +186,19 @@ def class_sweeps(rig: dict, domain: dict) -> dict[str, dict]:
     for i in range(len(modes)):
         for key, factor in domain.get("each_mode", {}).items():
             relative[f"sensor.path.modes.{i}.{key}"] = factor
+    # a mode drawn at or above half the integrator output rate cannot be simulated (the
+    # scenario refuses it); it would lie far above the band the training rate records
+    rate = resolved_value(base, "sensor.sample_rate_hz") * resolved_value(
+        base, "simulation.oversampling"
+    )
     for path, factor in relative.items():
         value = resolved_value(base, path)
         if not isinstance(value, (int, float)) or value <= 0:
             print(f"  relative spread of {path}: no positive calibrated value, left out")
             continue
         lo, hi = value / factor, value * factor
+        if path.startswith("sensor.path.modes.") and path.endswith(".frequency_hz"):
+            hi = min(hi, 0.5 * rate * (1 - 1e-6))
         params[path] = {"dist": "loguniform", "low": float(lo), "high": float(hi)}
     sweeps = {}
     for k, (label, spec) in enumerate(domain["classes"].items()):
@@ -182,11 +253,37 @@ def run_train(tables: list[Path], out: Path) -> Path:
     return model
 
 
-def run_evaluate(model: Path, files: list[Path], pins: Path | None, out: Path, window_s) -> str:
+def end_records(files: list[Path], pins: dict | None, end: End) -> list[Path]:
+    """The records that test ``end``'s bearing: the healthy ones and those whose fault is
+    at that end (a file that is no CWRU file is kept, for `bearing import` to refuse)."""
+    from bearing_cli.realdata.cwru import CwruError, identify_cwru
+
+    kept = []
+    for f in files:
+        try:
+            fault_end = identify_cwru(f, pins).fault_end
+        except CwruError:
+            fault_end = ""
+        if fault_end in ("", end.fault_end):
+            kept.append(f)
+    if len(kept) < len(files):
+        print(f"  {len(files) - len(kept)} record(s) with the fault at the other end left out")
+    return kept
+
+
+def run_evaluate(
+    model: Path, files: list[Path], pins: Path | None, out: Path, window_s, end: End
+) -> str:
+    """``bearing import cwru`` and ``bearing evaluate`` of the data folder's records (only
+    the end's own, read on its channel, if ``end.own_records_only``: ``end_records``)."""
     real = out / "real.h5"
     extra = ["--pins", pins] if pins else []
-    bearing("import", "cwru", *files, *extra, "-o", real, "--force")
-    report = bearing("evaluate", model, real, "--window-s", window_s, capture=True)
+    read = []
+    if end.own_records_only:
+        files = end_records(files, json.loads(pins.read_text()) if pins else None, end)
+        read = ["--channel", end.channel]
+    bearing("import", "cwru", *files, *extra, *read, "-o", real, "--force")
+    report = bearing("evaluate", model, real, "--window-s", window_s, *read, capture=True)
     print(report, end="")
     return report
 
@@ -199,7 +296,14 @@ def main(argv: list[str] | None = None) -> int:
         help="folder of the CWRU Bearing Data Center .mat files (default: ../shared/data/cwru)",
     )  # fmt: skip
     parser.add_argument("-j", "--jobs", type=int, default=2, help="worker processes")
-    parser.add_argument("--domain", type=Path, default=DOMAIN, help="domain randomisation file")
+    parser.add_argument(
+        "--end", choices=sorted(ENDS), default="drive",
+        help="the bearing: drive (6205-2RS, drive_end.accel) or fan (6203-2RS, fan_end.accel)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--domain", type=Path,
+        help="domain randomisation file (default: the end's, domain.yaml or domain_fe.yaml)",
+    )  # fmt: skip
     parser.add_argument("--runs-per-class", type=int, help="override the domain file's count")
     parser.add_argument("--duration-s", type=float, help="override the run (= window) length")
     parser.add_argument("--pins", type=Path, help="extra CWRU pins (excerpts), see bearing import")
@@ -214,8 +318,12 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if not args.data.is_dir():
         parser.error(f"--data {args.data}: no such folder")
+    end = ENDS[args.end]
+    domain_path = args.domain or end.domain
+    if not domain_path.is_file():
+        parser.error(f"--domain {domain_path}: no such file")
     args.out.mkdir(parents=True, exist_ok=True)
-    domain = yaml.safe_load(args.domain.read_text())
+    domain = read_domain(domain_path)
     if args.runs_per_class:
         domain["runs_per_class"] = args.runs_per_class
     if args.duration_s:
@@ -224,8 +332,9 @@ def main(argv: list[str] | None = None) -> int:
     pins = json.loads(args.pins.read_text()) if args.pins else None
     times: dict[str, float] = {}
     started = time.perf_counter()
+    check_s = args.calibration_check_s
     rig = stage(
-        "calibrate", times, calibrate, files, pins, args.pins, args.out, args.calibration_check_s
+        "calibrate", times, calibrate, files, pins, args.pins, args.out, check_s, end, domain
     )
     sweeps = class_sweeps(rig, domain)
     datasets = stage("sweep", times, run_sweeps, sweeps, args.out, args.jobs)
@@ -233,7 +342,7 @@ def main(argv: list[str] | None = None) -> int:
     model = stage("train", times, run_train, tables, args.out)
     window_s = domain["duration_s"]
     if not args.no_real:
-        stage("evaluate", times, run_evaluate, model, files, args.pins, args.out, window_s)
+        stage("evaluate", times, run_evaluate, model, files, args.pins, args.out, window_s, end)
     total = time.perf_counter() - started
     print("\nstage times (wall):")
     for name, seconds in times.items():

@@ -51,20 +51,27 @@ def calibrate(
         max=10.0,
         help="seconds of the healthy rig simulated to check the fit",
     ),  # fmt: skip
+    channel: str = typer.Option(
+        "drive_end.accel",
+        "--channel",
+        help="the record's channel to fit (drive_end.accel, fan_end.accel, base.accel)",
+    ),
     force: bool = typer.Option(False, "--force", help="overwrite an existing output file"),
 ):
     """Fit resonances, damping, gains and noise floor to a healthy record's spectrum and
     level; write the full rig scenario. Fault records are refused: calibration uses
     healthy data only."""
     from ..calibrate import calibrate_rig, rig_file_text, summary_lines
-    from ..realdata import CwruError, read_cwru, read_pins
+    from ..realdata import CwruError, check_channel, read_cwru, read_pins
     from ..scenario import ScenarioError, read_yaml, scenario_from_dict
 
+    with refused(CwruError):
+        check_channel(channel)
     _check_writable(output)
     if output.exists() and not force:
         fail(f"{output}: exists (use --force to overwrite)")
     with refused(CwruError):
-        rec = read_cwru(record, read_pins(pins))
+        rec = read_cwru(record, read_pins(pins), channel)
     if rec.fault_type != "normal":
         fail(
             f"{record}: is a {rec.fault_type} fault record ({rec.extra['source_file']});"
@@ -73,16 +80,17 @@ def calibrate(
     with refused(ScenarioError):
         prior_data, _ = read_yaml(priors)
         scenario_from_dict(prior_data, str(priors))
-    x = rec.signals["drive_end.accel"]
+    x = rec.signals[channel]
     typer.echo(
-        f"calibrating on {rec.extra['source_file']}: {x.size / rec.fs:.2f} s at {rec.fs:g} Hz"
+        f"calibrating on {rec.extra['source_file']} ({channel}): {x.size / rec.fs:.2f} s"
+        f" at {rec.fs:g} Hz"
     )
     cal = calibrate_rig(x, rec.fs, rec.speed_rpm / 60.0, prior_data, simulate_s=simulate_s)
     with refused(ScenarioError, prefix="the calibrated scenario is not valid: "):
         scenario_from_dict(cal.scenario, "calibrated rig")
     output.parent.mkdir(parents=True, exist_ok=True)
     with staged(output) as tmp:  # a kill or a full disk never leaves half a rig file
-        tmp.write_text(rig_file_text(cal, rec, _shown(priors)))
+        tmp.write_text(rig_file_text(cal, rec, _shown(priors), channel))
     for line in summary_lines(cal):
         typer.echo(f"  {line}")
     typer.echo(f"wrote {output}")

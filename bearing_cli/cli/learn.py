@@ -22,6 +22,12 @@ def import_cwru(
     pins: Path = typer.Option(
         None, "--pins", help="extra pins (JSON sha256 -> {file: official name}) for excerpts"
     ),
+    channel: str = typer.Option(
+        None,
+        "--channel",
+        help="keep only this channel (drive_end.accel, fan_end.accel, base.accel), with the"
+        " fault orders of the bearing it reads; default: every channel",
+    ),
     force: bool = typer.Option(False, "--force", help="overwrite an existing output file"),
 ):
     """CWRU .mat files -> a bearing dataset with bearing-datasets' labels and the real rate.
@@ -29,14 +35,15 @@ def import_cwru(
     Files are identified by content (the sha256 bearing-datasets pins), not by name.
     """
     from .. import dataset
-    from ..realdata import CwruError, read_cwru_files, read_pins, write_dataset
+    from ..realdata import CwruError, check_channel, read_cwru_files, read_pins, write_dataset
 
     with refused(CwruError):
+        check_channel(channel)
         extra = read_pins(pins)
     with refused(dataset.StoreError):
         dataset.check_writable(output, overwrite=force)
     with refused(CwruError):
-        recordings = read_cwru_files(files, extra)
+        recordings = read_cwru_files(files, extra, channel)
     write_dataset(output, recordings, "cwru", command_line(quote=False))
     for r in recordings:
         typer.echo(

@@ -9,13 +9,23 @@
 * ``bdsets``: recordings of any dataset built by bearing-datasets (``bearing_datasets.open``).
 """
 
-from .cwru import CwruError, identify_cwru, read_cwru, read_cwru_files, read_pins
+from .cwru import (
+    CHANNEL_NAMES,
+    CwruError,
+    check_channel,
+    identify_cwru,
+    read_cwru,
+    read_cwru_files,
+    read_pins,
+)
 from .recording import REAL, Recording, write_dataset
 
 __all__ = [
+    "CHANNEL_NAMES",
     "REAL",
     "CwruError",
     "Recording",
+    "check_channel",
     "identify_cwru",
     "read_cwru",
     "read_cwru_files",

@@ -11,7 +11,11 @@ Excerpts (a few seconds cut from an official file, e.g. for tests) are identifie
 same way through an extra pin table ``{sha256: {"file": "97.mat", ...}}`` given by the
 caller (``extra_pins``). Channels are stored in m/s^2 (the files hold g; CWRU and
 bearing-datasets give g as the unit) under ``drive_end.accel``, ``fan_end.accel`` and
-``base.accel``; the shaft speed is the one measured in the test (``X###RPM``).
+``base.accel``; the shaft speed is the one measured in the test (``X###RPM``). A
+recording carries one set of fault orders: those of the tested bearing (the fault's end;
+the drive end for a healthy record) when every channel is kept, those of the bearing the
+channel reads when one ``channel`` is asked for (as bearing-datasets' builder gives each
+channel its bearing: drive end 6205-2RS, fan end 6203-2RS, the base plate the tested one).
 """
 
 from __future__ import annotations
@@ -32,6 +36,7 @@ from .recording import Recording
 
 G = 9.80665  # m/s^2 per g (standard gravity)
 CHANNEL_NAMES = {"DE": "drive_end.accel", "FE": "fan_end.accel", "BA": "base.accel"}
+CHANNEL_ENDS = {name: end for end, name in CHANNEL_NAMES.items()}
 PACKAGE = "bearing_datasets.datasets.cwru"
 
 
@@ -138,11 +143,24 @@ def _arrays(mat: dict, number: str) -> tuple[str, dict[str, np.ndarray]]:
     return var, found[var]
 
 
-def read_cwru(path: str | Path, extra_pins: Mapping[str, dict] | None = None) -> Recording:
-    """A CWRU ``.mat`` file as a ``Recording`` labelled from bearing-datasets' tables."""
+def check_channel(channel: str | None) -> None:
+    """``CwruError`` unless ``channel`` is ``None`` or a CWRU channel name."""
+    if channel is not None and channel not in CHANNEL_ENDS:
+        raise CwruError(
+            f"--channel {channel!r}: not a CWRU channel; one of {', '.join(CHANNEL_ENDS)}"
+        )
+
+
+def read_cwru(
+    path: str | Path, extra_pins: Mapping[str, dict] | None = None, channel: str | None = None
+) -> Recording:
+    """A CWRU ``.mat`` file as a ``Recording`` labelled from bearing-datasets' tables:
+    every channel (``channel`` None) or only ``channel`` (e.g. ``fan_end.accel``), with
+    the fault orders of the bearing it reads (module docstring)."""
     from bearing_datasets.datasets.cwru import builder
     from scipy.io import loadmat
 
+    check_channel(channel)
     path = Path(path)
     info = identify_cwru(path, extra_pins)
     try:
@@ -155,6 +173,15 @@ def read_cwru(path: str | Path, extra_pins: Mapping[str, dict] | None = None) ->
     rpm_key = f"X{var}RPM"
     speed = float(np.asarray(mat[rpm_key]).squeeze()) if rpm_key in mat else info.rpm
     order = [e for e in ("DE", "FE", "BA") if e in raw]
+    if channel is not None:
+        wanted = CHANNEL_ENDS[channel]
+        if wanted not in raw:
+            have = ", ".join(CHANNEL_NAMES[e] for e in order)
+            raise CwruError(
+                f"{path}: has no {channel} channel (X{var}_{wanted}_time); it has {have}"
+            )
+        order = [wanted]
+        bearing = wanted if wanted != "BA" else bearing  # the base plate: the tested bearing
     signals = {CHANNEL_NAMES[e]: raw[e] * G for e in order}
     size_mm = round(float(info.fault_size_in) * 25.4, 4) if end else 0.0
     label = {
@@ -187,13 +214,15 @@ def read_cwru(path: str | Path, extra_pins: Mapping[str, dict] | None = None) ->
 
 
 def read_cwru_files(
-    paths: Sequence[str | Path], extra_pins: Mapping[str, dict] | None = None
+    paths: Sequence[str | Path],
+    extra_pins: Mapping[str, dict] | None = None,
+    channel: str | None = None,
 ) -> list[Recording]:
     """``read_cwru`` of each file; ``CwruError`` when two of them are the same recording
     (by content, whatever their names)."""
     recordings, seen = [], {}
     for path in paths:
-        rec = read_cwru(path, extra_pins)
+        rec = read_cwru(path, extra_pins, channel)
         if rec.recording_id in seen:
             raise CwruError(
                 f"{path}: the same CWRU file as {seen[rec.recording_id]}"
