@@ -63,6 +63,31 @@ def test_fit_recovers_a_known_path_and_floor():
     assert again.path == fit.path and again.floor == fit.floor  # repeatable
 
 
+def test_no_mode_is_fitted_far_above_the_band():
+    """A strong mode at 11 kHz, above a 9 kHz fit band (the fan-end channel of the healthy
+    CWRU record rises so at its band's top): only its skirt is in the band, so the fit may
+    not follow it beyond 15 % above the band's top (10.35 kHz). Without that bound, the
+    15 % a mode may move at each refit let it reach 13.7 kHz, above the record's own
+    12 kHz Nyquist frequency."""
+    from bearing_cli.calibrate import FREQUENCY_SPAN
+    from bearing_cli.learn.windows import resample
+
+    rate = 24_000.0
+    true = SensorPathSpec(
+        direct_cutoff_hz=3000.0,
+        modes=[
+            ModeSpec(frequency_hz=1200.0, damping_ratio=0.02, gain=3.0),
+            ModeSpec(frequency_hz=11_000.0, damping_ratio=0.05, gain=10.0),
+        ],
+    )
+    floor = NoiseFloorSpec(ambient_psd_m2_s4_per_hz=1e-5)
+    x = sensor_signal(np.zeros(int(32 * rate)), 4 * rate, true, floor, np.random.default_rng(7))
+    settings = FitSettings(band_hz=(150.0, 9000.0), n_modes=4)
+    fit = fit_record(resample(x, 4 * rate, rate), rate, settings)
+    top = max(m.frequency_hz for m in fit.path.modes)
+    assert 9000.0 < top <= 9000.0 * (1 + FREQUENCY_SPAN) * (1 + 1e-9)
+
+
 def test_calibrate_writes_a_rig_that_matches_the_healthy_excerpt(tmp_path):
     """`bearing calibrate` on 2 s of the healthy 48 kHz record: a valid scenario whose
     simulated healthy rig has the record's RMS within 20 % and its broadband spectrum

@@ -10,7 +10,6 @@
 """
 
 from .cwru import (
-    CHANNEL_NAMES,
     CwruError,
     check_channel,
     identify_cwru,
@@ -21,7 +20,6 @@ from .cwru import (
 from .recording import REAL, Recording, write_dataset
 
 __all__ = [
-    "CHANNEL_NAMES",
     "REAL",
     "CwruError",
     "Recording",
