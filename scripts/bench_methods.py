@@ -90,9 +90,15 @@ def case_faults(key: str) -> list:
     return _sweep_faults(data["sweep"], case.sweep_run[0])
 
 
-def scenario(key: str, method: str, duration: float, rtol: float | None = None):
-    """Case ``key`` recording ``duration`` s with ``method`` (and ``rtol`` if given, else
-    the config's), the sensor's noise (and noise floor) off."""
+def scenario(
+    key: str,
+    method: str,
+    duration: float,
+    rtol: float | None = None,
+    max_step: float | None = None,
+):
+    """Case ``key`` recording ``duration`` s with ``method`` (and ``rtol``, ``max_step`` (s)
+    if given, else the config's), the sensor's noise (and noise floor) off."""
     case = CASES[key]
     data = yaml.safe_load((CONFIGS / case.config).read_text())
     sweep = data.pop("sweep", None)
@@ -103,6 +109,8 @@ def scenario(key: str, method: str, duration: float, rtol: float | None = None):
     data["simulation"].update(duration_s=duration, method=method)
     if rtol is not None:
         data["simulation"]["rtol"] = rtol
+    if max_step is not None:
+        data["simulation"]["max_step_s"] = max_step
     data["sensor"]["noise"] = {"accel_rms_m_s2": 0.0}  # compare the dynamics, not the noise
     data["sensor"].pop("noise_floor", None)
     return scenario_from_dict(data, f"bench_methods {key} {method}")
@@ -121,6 +129,7 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--ref-rtol", type=float, default=1e-6)
     ap.add_argument("--rtol", type=float, default=None, help="every method's rtol (config's)")
+    ap.add_argument("--max-step", type=float, default=None, help="every method's, s (config's)")
     ap.add_argument("--cases", default=DEFAULT_CASES, help="comma-separated keys of CASES")
     ap.add_argument("--methods", default=",".join(METHODS), help="comma-separated")
     ap.add_argument(
@@ -136,7 +145,11 @@ def main() -> None:
     print(f"machine: {platform.machine()} {platform.processor() or ''} {os.cpu_count()} cpus;")
     print(f"record {args.duration:g} s, fastest of {args.repeat},", end=" ")
     print(f"reference dopri5 rtol {args.ref_rtol:g}")
-    scenarios = {(k, m): scenario(k, m, args.duration, args.rtol) for k in keys for m in methods}
+    scenarios = {
+        (k, m): scenario(k, m, args.duration, args.rtol, args.max_step)
+        for k in keys
+        for m in methods
+    }
     for sc in scenarios.values():  # compile and warm the caches outside the timing
         sc_short = sc.model_copy(deep=True)
         sc_short.simulation.duration_s = 0.002

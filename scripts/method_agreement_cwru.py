@@ -35,7 +35,8 @@ Each method's mean accepted and rejected steps and RHS evaluations per start (de
 and the wall time of all its starts (noisy) follow.
 
     nice python scripts/method_agreement_cwru.py [--method ark436l2sa] [--starts 6] \\
-        [--duration 0.5] [--cases 12k,12k_defect,12k_inner,12k_ball,48k,12k_rig] [--family 0]
+        [--duration 0.5] [--cases 12k,12k_defect,12k_inner,12k_ball,48k,12k_rig] [--family 0] \\
+        [--max-step 5e-6]
 """
 
 from __future__ import annotations
@@ -135,10 +136,11 @@ def defect_surface(key: str) -> str | None:
     return faults[0]["surface"] if faults else None
 
 
-def over_starts(key, method, rtol, duration, starts, family):
+def over_starts(key, method, rtol, duration, starts, family, max_step=None):
     """Each statistic over ``starts`` independent starts of ``family`` (arrays), and the
-    run counts: mean accepted / rejected steps and RHS evaluations, summed wall time."""
-    sc = scenario(key, method, duration, rtol)
+    run counts: mean accepted / rejected steps and RHS evaluations, summed wall time;
+    ``max_step``: the method's largest step (s), else the config's."""
+    sc = scenario(key, method, duration, rtol, max_step)
     surface = defect_surface(key)
     rows, counts, wall = [], [], 0.0
     for k in range(starts):
@@ -197,6 +199,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--method", default="ark436l2sa")
     ap.add_argument("--rtol", type=float, default=None, help="the method's (config's)")
+    ap.add_argument("--max-step", type=float, default=None, help="the method's, s")
     ap.add_argument("--starts", type=int, default=6)
     ap.add_argument("--duration", type=float, default=0.5, help="record length, s")
     ap.add_argument("--cases", default="12k,12k_defect,12k_inner,12k_ball,48k,12k_rig")
@@ -207,9 +210,10 @@ def main(argv=None) -> int:
             key, "dopri5", REFERENCE_RTOL, args.duration, args.starts, args.family
         )
         got, got_counts, got_wall = over_starts(
-            key, args.method, args.rtol, args.duration, args.starts, args.family
+            key, args.method, args.rtol, args.duration, args.starts, args.family, args.max_step
         )
-        print(f"{CASES[key].label}: {args.starts} starts of {args.duration} s,", end=" ")
+        cap = f", max step {args.max_step:g} s" if args.max_step else ""
+        print(f"{CASES[key].label}: {args.starts} starts of {args.duration} s{cap},", end=" ")
         print(f"family {args.family}")
         print("\n".join(compare(ref, got, args.method)))
         for label, (acc, rej, rhs), wall in (

@@ -325,3 +325,55 @@ def test_cwru_inner_race_and_ball_envelope_lines_agree_with_the_reference(name, 
     ref = _cwru_envelope_lines(faults, lines_hz, "dopri5", 1e-6)
     ark = _cwru_envelope_lines(faults, lines_hz, imex.NAME)
     _assert_lines_agree(ref, ark, _three_se_of_four_start_difference(sd_db))
+
+
+def _cwru_48k_shaft_region(
+    method, rtol=None, max_step_s=None, acceleration=None, starts=2, duration_s=0.3
+):
+    """The CWRU rig's 48 kHz run with the 0.007 in inner-race defect, noise off, ``starts``
+    independent starts (family 0) of ``duration_s``: per start, accel_y's RMS between 10 and
+    500 Hz (Welch, 8 Hz bins) and its 1x line (Hann amplitude spectrum), both in dB re
+    1 m/s^2, shape (starts, 2)."""
+    from starts import independent_start
+
+    from bearing_cli.surfaces import amplitude_spectrum, peak_near
+
+    data = yaml.safe_load((CONFIGS / "cwru_6205_1797rpm.yaml").read_text())
+    data.pop("sweep")
+    data["faults"] = _cwru_defect("inner race 0.007 in")
+    data["sensor"].update(sample_rate_hz=48000, noise={"accel_rms_m_s2": 0.0})
+    data["simulation"].update(duration_s=duration_s, method=method)
+    if rtol is not None:
+        data["simulation"]["rtol"] = rtol
+    if max_step_s is not None:
+        data["simulation"]["max_step_s"] = max_step_s
+    if acceleration is not None:
+        data["simulation"]["acceleration"] = acceleration
+    sc = scenario_from_dict(data, f"cwru 48 kHz inner race {method}")
+    out = []
+    for k in range(starts):
+        r = simulate_model(independent_start(build_model(sc), (0, k)))
+        x, fs = r.signals["outer_ring.accel_y"], r.sample_rate_hz
+        f, p = signal.welch(x, fs, nperseg=int(fs / 8))
+        band = (f >= 10.0) & (f <= 500.0)
+        f1, spec = amplitude_spectrum(x, fs)
+        line = peak_near(f1, spec, r.parameters["shaft_speed_hz"], 3 * f1[1])[1]
+        out.append((10 * np.log10(p[band].sum() * (f[1] - f[0])), 20 * np.log10(line)))
+    return np.array(out)
+
+
+def test_cwru_48k_shaft_region_agrees_with_the_reference():
+    """ark436l2sa's 48 kHz shaft-region artefact (docs/integrators.md, "The 48 kHz
+    shaft-region artefact"): with ``simulation.acceleration: sampled`` (force over mass at
+    each recording instant) its accel_y on the config's 48 kHz inner-race run carries
+    9.7 dB more power between 10 and 500 Hz than dopri5 at rtol 1e-6 (24 starts); the
+    config's ``averaged`` acceleration (second differences of the recorded displacement)
+    reads the trajectory, which agrees. Two independent starts of 0.3 s each, the config as
+    it is (ark at rtol 1e-5, its natural steps): the mean 10-500 Hz level of ark is within
+    3.5 dB of dopri5's, three standard errors of the difference of two-start means at the
+    measured scatter of a 0.3 s record's level (up to 1.1 dB); measured +0.55 dB. With
+    ``sampled`` for both methods ark fails it by 9.5 dB on the same starts (-29.6 against
+    -39.1 dB); sampled with ark's step capped at 5 us it passes (+0.7 dB over 24 starts)."""
+    ref = _cwru_48k_shaft_region("dopri5", rtol=1e-6)
+    ark = _cwru_48k_shaft_region(imex.NAME)
+    assert abs(ark[:, 0].mean() - ref[:, 0].mean()) < 3.5
