@@ -30,9 +30,10 @@ simulation:
   # ark436l2sa (IMEX, the balls' damping implicit) agrees with dopri5 at rtol 1e-6 on every
   # run below over 2 x 12 independent starts (in band, 10-500 Hz, every envelope line of the
   # defects) and takes 2.2-2.6x fewer steps, 1.9-2.5x fewer evaluations. Its one
-  # disagreement, extra shaft-rate content at 48 kHz, was the sampled acceleration, not the
-  # trajectory, and is gone with `acceleration: averaged` (docs/integrators.md, "The config's
-  # other runs")
+  # disagreement, extra shaft-rate content at 48 kHz, showed only in sampled accelerations
+  # (force over mass reads its long steps' state error there; the displacement agrees) and
+  # is gone with `acceleration: averaged` (docs/integrators.md, "The 48 kHz artefact was the
+  # recording")
   method: ark436l2sa
   # averaged: the accelerations are second differences of the recorded displacement, not
   # force over mass sampled at 4 x the rate. Sampled, a 12 kHz record folds the balls'
