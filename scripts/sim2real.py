@@ -272,15 +272,22 @@ def end_records(files: list[Path], pins: dict | None, end: End) -> list[Path]:
 
 
 def run_evaluate(
-    model: Path, files: list[Path], pins: Path | None, out: Path, window_s, end: End
+    model: Path,
+    files: list[Path],
+    pins: Path | None,
+    pin_table: dict | None,
+    out: Path,
+    window_s,
+    end: End,
 ) -> str:
     """``bearing import cwru`` and ``bearing evaluate`` of the data folder's records (only
-    the end's own, read on its channel, if ``end.own_records_only``: ``end_records``)."""
+    the end's own, read on its channel, if ``end.own_records_only``: ``end_records``);
+    ``pin_table`` is the ``pins`` file as read."""
     real = out / "real.h5"
     extra = ["--pins", pins] if pins else []
     read = []
     if end.own_records_only:
-        files = end_records(files, json.loads(pins.read_text()) if pins else None, end)
+        files = end_records(files, pin_table, end)
         read = ["--channel", end.channel]
     bearing("import", "cwru", *files, *extra, *read, "-o", real, "--force")
     report = bearing("evaluate", model, real, "--window-s", window_s, *read, capture=True)
@@ -342,7 +349,8 @@ def main(argv: list[str] | None = None) -> int:
     model = stage("train", times, run_train, tables, args.out)
     window_s = domain["duration_s"]
     if not args.no_real:
-        stage("evaluate", times, run_evaluate, model, files, args.pins, args.out, window_s, end)
+        evaluate = (model, files, args.pins, pins, args.out, window_s, end)
+        stage("evaluate", times, run_evaluate, *evaluate)
     total = time.perf_counter() - started
     print("\nstage times (wall):")
     for name, seconds in times.items():
