@@ -8,6 +8,10 @@ Conventions (Harris & Kotzalas, *Rolling Bearing Analysis*, 5th ed., ch. 1-2):
 
 * ``clearance_m`` is the *diametral* clearance ``Pd = d_o - d_i - 2 Dw`` (ISO 5753's
   radial internal clearance, the total play). The per-side radial gap is ``Pd / 2``.
+  A negative ``Pd`` is a preload: with the rings centred every ball is squeezed by
+  ``|Pd| / 2`` between the races, shared by its two contacts in series. It is the planar
+  model's stand-in for an axial spring preload, which in the real bearing loads every ball
+  at its contact angle (docs/model.md, "Preload").
 * ``gamma = Dw cos(alpha) / dm``; the inner ring turns at ``fs``; the outer ring is fixed.
 
 References: T. A. Harris, M. N. Kotzalas, *Rolling Bearing Analysis*, 5th ed., ch. 2
@@ -33,6 +37,10 @@ CAGE_MASS_SHARE = 0.05
 # Groove depth of the ring shoulders below the pitch circle, as a fraction of Dw; it sets
 # only how the catalogue ring mass is split between inner and outer ring (+-15 %; docs/model.md §1).
 SHOULDER_HEIGHT_FRACTION = 0.25
+# The deepest preload accepted, as a negative diametral clearance: -100 um squeezes a
+# 6205's balls by 50 um, ~30 kN each, far past the 4.2 GPa of ISO 76's static capacity, so
+# anything beyond it is a typo or a unit mistake.
+MAX_PRELOAD_CLEARANCE_M = 100e-6
 
 
 @dataclass(frozen=True)
@@ -117,12 +125,13 @@ def geometry_errors(g: BearingGeometry) -> list[tuple[str, str]]:
     ):
         if not (math.isfinite(f) and 0.5 < f < 0.6):
             errors.append((key, f"groove radius / ball diameter must lie in (0.5, 0.6), got {f:g}"))
-    if not math.isfinite(g.clearance_m) or g.clearance_m < 0:
+    if not math.isfinite(g.clearance_m) or g.clearance_m < -MAX_PRELOAD_CLEARANCE_M:
         errors.append(
             (
                 "clearance_um",
-                f"the diametral clearance must be >= 0 um, got {g.clearance_m * 1e6:g} um:"
-                " the balls would not fit between the races (interference is not modelled)",
+                f"the diametral clearance must be >= {-MAX_PRELOAD_CLEARANCE_M * 1e6:g} um, got"
+                f" {g.clearance_m * 1e6:g} um: a negative clearance is a preload (every ball"
+                " squeezed between the races), and beyond that the balls would yield",
             )
         )
     if g.inner_race_radius_m <= 0.5 * g.bore_m:

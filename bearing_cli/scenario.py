@@ -78,7 +78,9 @@ class BearingSpec(_Model):
         None, allow_inf_nan=False, description="outer groove radius / Dw, in (0.5, 0.6)"
     )
     clearance_um: Ranged(-1000, 1000, "um") | None = Field(
-        None, description="diametral clearance Pd = d_o - d_i - 2 Dw (ISO radial clearance), um"
+        None,
+        description="diametral clearance Pd = d_o - d_i - 2 Dw (ISO radial clearance), um;"
+        " negative: a preload, every ball squeezed by |Pd|/2",
     )
     bore_mm: Length_mm | None = Field(None, description="bore diameter d, mm")
     outer_diameter_mm: Length_mm | None = Field(None, description="outer diameter D, mm")

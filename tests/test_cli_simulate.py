@@ -89,8 +89,8 @@ def test_simulate_is_reproducible(tmp_path):
         ),
         ({**SHORT, "bearing": {"catalog": "6003", "width_mm": -3}}, ["width_mm", "[0.1, 5000] mm"]),
         (
-            {**SHORT, "bearing": {"catalog": "6003", "clearance_um": -20}},
-            ["clearance_um", "interference"],
+            {**SHORT, "bearing": {"catalog": "6003", "clearance_um": -150}},
+            ["clearance_um", "-150", ">= -100 um", "preload"],
         ),
         (
             {**SHORT, "operating": {**SHORT["operating"], "shaft_speed_hz": -5}},

@@ -134,7 +134,7 @@ def test_centrifugal_force_closed_form():
     [
         ({"ball_diameter_m": 10e-3}, "ball_diameter_mm"),  # balls do not fit the section
         ({"n_balls": 20}, "n_balls"),  # balls overlap on the pitch circle
-        ({"clearance_m": -5e-6}, "clearance_um"),  # interference
+        ({"clearance_m": -150e-6}, "clearance_um"),  # a squeeze past yield
         ({"width_m": -1e-3}, "width_mm"),
         ({"ball_diameter_m": math.nan}, "ball_diameter_mm"),
     ],

@@ -61,7 +61,9 @@ def radial_play_errors(faults: list, g: BearingGeometry) -> list[tuple[str, str]
     ball_max = float(ball_dev.max(initial=0.0))
     outer, inner = inward[Surface.OUTER_RACE], inward[Surface.INNER_RACE]
     total = outer + inner + 2.0 * ball_max
-    if total <= play_um + 1e-12:
+    # a preloaded bearing (Pd < 0) squeezes every ball by design: a deviation adds to that
+    # squeeze, which the quasi-static start and the contacts handle like any other
+    if total == 0.0 or play_um < 0.0 or total <= play_um + 1e-12:
         return []
     field = list(last_field.values())[-1]
     return [

@@ -46,6 +46,17 @@ common:
   # ring: down to the seat's own shaft segment (~0.3 kg: 25 mm, 80 mm). Log-uniform over
   # 0.3-6 kg (cwru_rig_priors.yaml: 3 kg).
   structure.inner_ring.rotor_mass_kg: {dist: loguniform, low: 0.3, high: 6.0}
+  # Preload or clearance (since evaluation 8). Electric motors usually preload their
+  # bearings axially with a wave spring, so that every ball carries load and rolls (SKF:
+  # F_a = k d with k = 0.005-0.01 kN per mm of bore, 125-250 N for the 6205's 25 mm); a
+  # machine may also run without one, on the bearing's radial clearance (ISO 5753-1 group N
+  # for a 24-30 mm bore: 5-20 um). The planar model carries a spring preload as a negative
+  # diametral clearance that loads every ball with the radial part of its preload contact
+  # (bearing_cli/preload.py): 0-250 N is 0 to -11.4 um. Uniform over -11.4 to +20 um, so
+  # about a third of the runs are preloaded, the rest have clearance up to group N's top.
+  # A preload loads the balls outside the load zone, where an outer-race defect at 12
+  # o'clock would otherwise meet none.
+  bearing.clearance_um: {dist: uniform, low: -11.4, high: 20.0}
 
 # Every class: spread around the calibrated (or base) value, as a factor drawn
 # log-uniformly in [1/f, f]. Structure: mounting and housing stiffness and damping vary

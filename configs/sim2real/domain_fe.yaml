@@ -26,6 +26,10 @@ common:
   # here (17 mm bore, about 80 mm: 0.14 kg against the drive end's 0.3 kg). Log-uniform
   # over 0.15-6 kg (cwru_fe_rig_priors.yaml: 3 kg).
   structure.inner_ring.rotor_mass_kg: {dist: loguniform, low: 0.15, high: 6.0}
+  # Preload or clearance, as domain.yaml argues for the drive end, with the 6203's numbers:
+  # SKF's spring 85-170 N for the 17 mm bore is 0 to -9.8 um of equivalent clearance
+  # (bearing_cli/preload.py), ISO 5753-1 group N for a 10-18 mm bore 3-18 um.
+  bearing.clearance_um: {dist: uniform, low: -9.8, high: 18.0}
 
 classes:
   rolling_element:
