@@ -22,10 +22,14 @@ sensor:
 simulation:
   duration_s: 1.0
   warmup_s: 0.05
-  # rtol 1e-4 reads the in-band x acceleration 9 +- 2 % high on this rig and its shaft line
-  # 20 dB high (8 independent starts against rtol 1e-6); 1e-5 agrees within the starts'
-  # scatter and costs dopri5 nothing here: its step is set by stability, not accuracy
-  # (docs/integrators.md)
+  # The tolerance follows the band the sensor records: the sweep below runs 12 kHz at rtol
+  # 1e-4 and 48 kHz at 1e-5 (this base value). ark436l2sa at 1e-4 agrees with dopri5 at 1e-6
+  # at 12 kHz on every statistic of the healthy, inner, outer and ball runs and the
+  # calibrated rig (2 x 12 independent starts) with 35 % fewer evaluations than at 1e-5.
+  # 3e-4 (45 % fewer) passes the same criterion but reads every ball line 0.14-0.45 dB high
+  # in both families, a bias; at 48 kHz it reads the defects' in-band RMS and 5-20 kHz
+  # envelope lines 0.3-0.65 dB high, and 1e-3 fails at 12 kHz (docs/integrators.md, "The
+  # tolerance by the recorded band")
   rtol: 1.0e-5
   # ark436l2sa (IMEX, the balls' damping implicit) agrees with dopri5 at rtol 1e-6 on every
   # run below over 2 x 12 independent starts (in band, 10-500 Hz, every envelope line of the
@@ -44,9 +48,9 @@ simulation:
   acceleration: averaged
 seed: 1797
 sweep:
-  grid:
-    sensor.sample_rate_hz: [12000, 48000]
   zip:
+    - sensor.sample_rate_hz: [12000, 48000]
+      simulation.rtol: [1.0e-4, 1.0e-5]
     - name: [healthy, inner race 0.007 in, outer race 0.007 in @ 6:00, ball 0.007 in]
       faults:
         - []

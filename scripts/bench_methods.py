@@ -81,6 +81,16 @@ def _sweep_faults(sweep: dict, name: str) -> list:
     return zipped["faults"][zipped["name"].index(name)]
 
 
+def _sweep_rtol(sweep: dict, rate_hz: int) -> float | None:
+    """The ``simulation.rtol`` a config's ``sweep`` gives its runs at ``rate_hz`` (zipped
+    with the sample rate), None where it leaves the base scenario's."""
+    for zipped in sweep.get("zip", []):
+        if "sensor.sample_rate_hz" in zipped and "simulation.rtol" in zipped:
+            rates = zipped["sensor.sample_rate_hz"]
+            return zipped["simulation.rtol"][rates.index(rate_hz)] if rate_hz in rates else None
+    return None
+
+
 def case_faults(key: str) -> list:
     """The faults of case ``key`` (as the config or its sweep run gives them)."""
     case = CASES[key]
@@ -106,6 +116,9 @@ def scenario(
         name, rate_hz = case.sweep_run
         data["faults"] = _sweep_faults(sweep, name)
         data["sensor"]["sample_rate_hz"] = rate_hz
+        run_rtol = _sweep_rtol(sweep, rate_hz)
+        if run_rtol is not None:
+            data["simulation"]["rtol"] = run_rtol
     data["simulation"].update(duration_s=duration, method=method)
     if rtol is not None:
         data["simulation"]["rtol"] = rtol

@@ -143,7 +143,9 @@ def cases() -> dict[str, tuple[str, dict]]:
     demo["sweep"]["repeats"] = 1
     out["demo_sweep"] = ("sweep", demo)
     cwru = _shortened(CONFIGS / "cwru_6205_1797rpm.yaml", 0.05)
-    cwru["sweep"]["grid"] = {"sensor.sample_rate_hz": [48000]}
+    (rates,) = [z for z in cwru["sweep"]["zip"] if "sensor.sample_rate_hz" in z]
+    at_48k = rates["sensor.sample_rate_hz"].index(48000)
+    rates.update({path: [values[at_48k]] for path, values in rates.items()})
     out["cwru_sweep"] = ("sweep", cwru)
     return out
 

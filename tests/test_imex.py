@@ -160,6 +160,14 @@ def _in_band_rms(result):
     return np.sqrt(power / len(result.signals))
 
 
+def _config_rtol(rate_hz):
+    """The rtol the CWRU config's sweep runs its ``rate_hz`` runs at (zipped with the rate:
+    the tolerance by the recorded band, docs/integrators.md)."""
+    sweep = yaml.safe_load((CONFIGS / "cwru_6205_1797rpm.yaml").read_text())["sweep"]
+    (rates,) = [z for z in sweep["zip"] if "sensor.sample_rate_hz" in z]
+    return rates["simulation.rtol"][rates["sensor.sample_rate_hz"].index(rate_hz)]
+
+
 def _cwru_runs(method, rtol, starts=4, duration_s=0.5):
     data = yaml.safe_load((CONFIGS / "cwru_6205_1797rpm.yaml").read_text())
     data.pop("sweep")
@@ -177,12 +185,13 @@ def _cwru_runs(method, rtol, starts=4, duration_s=0.5):
 def test_cwru_in_band_rms_agrees_with_the_reference():
     """The CWRU rig at 12 kHz (healthy, 0.5 s from four starts, the cage turned by 1e-4
     rad steps; nearby starts part within a few ms): the mean in-band RMS of the two
-    outer-ring channels from ark436l2sa at rtol 1e-5 and from dopri5 at rtol 1e-6 (the
+    outer-ring channels from ark436l2sa at the config's 12 kHz rtol (1e-4) and from dopri5
+    at rtol 1e-6 (the
     converged reference, docs/integrators.md) differ by less than three standard errors of
     their difference, estimated from the same starts (the statistic's own scatter: a 0.3 %
     false-alarm rate if the means were normal), and by less than 6 %."""
     ref = _cwru_runs("dopri5", 1e-6)
-    ark = _cwru_runs(imex.NAME, 1e-5)
+    ark = _cwru_runs(imex.NAME, _config_rtol(12_000))
     sem = np.sqrt(ref.var(ddof=1) / ref.size + ark.var(ddof=1) / ark.size)
     assert abs(ark.mean() - ref.mean()) < 3.0 * sem
     assert ark.mean() == pytest.approx(ref.mean(), rel=0.06)
@@ -211,7 +220,8 @@ def test_ball_damping_blocks_are_those_of_the_full_jacobian():
 
 def _cwru_defect(name):
     """The faults of the CWRU config's sweep run called ``name``."""
-    zipped = yaml.safe_load((CONFIGS / "cwru_6205_1797rpm.yaml").read_text())["sweep"]["zip"][0]
+    sweep = yaml.safe_load((CONFIGS / "cwru_6205_1797rpm.yaml").read_text())["sweep"]
+    (zipped,) = [z for z in sweep["zip"] if "name" in z]
     return zipped["faults"][zipped["name"].index(name)]
 
 
@@ -243,9 +253,9 @@ def _cwru_envelope_lines(faults, lines_hz, method, rtol=None, starts=4):
     data.pop("sweep")
     data["faults"] = faults
     data["sensor"]["noise"] = {"accel_rms_m_s2": 0.0}
-    data["simulation"].update(duration_s=0.5, method=method)
-    if rtol is not None:
-        data["simulation"]["rtol"] = rtol
+    data["simulation"].update(
+        duration_s=0.5, method=method, rtol=_config_rtol(12_000) if rtol is None else rtol
+    )
     sc = scenario_from_dict(data, f"cwru {method}")
     per_start = []
     for k in range(starts):
@@ -272,8 +282,10 @@ def test_cwru_defect_envelope_lines_agree_with_the_reference():
     (1-5 kHz band) of accel_y has its BPFO line (Z x the simulated cage speed) and the
     second harmonic at the same frequencies within 1 % and levels within 0.5 dB (BPFO) and
     0.75 dB (2 x BPFO) of dopri5 at rtol 1e-6, means over the starts, ark436l2sa at the
-    config's rtol 1e-5. Measured over three seed families (``scripts/method_agreement_cwru.py``):
-    frequencies +0.01 to +0.04 % (+-0.03 %), BPFO level +0.01 to +0.17 dB (+-0.1-0.2 dB),
+    config's 12 kHz rtol (1e-4; two seed families of 12 starts there: BPFO +0.04 and
+    +0.03 +- 0.06 dB, 2 x BPFO +0.01 and +0.13 +- 0.08 dB). Measured at rtol 1e-5 over three
+    seed families (``scripts/method_agreement_cwru.py``): frequencies +0.01 to +0.04 %
+    (+-0.03 %), BPFO level +0.01 to +0.17 dB (+-0.1-0.2 dB),
     2 x BPFO -0.36 to +0.20 dB (+-0.14-0.18 dB): the issue's 0.5 dB holds for the BPFO line
     with 1.6 standard errors to spare in the worst family; its harmonic, weaker and more
     scattered, gets 0.75 dB, as in ``test_method_agreement``. (Session 7, two families of
@@ -310,13 +322,15 @@ def test_cwru_inner_race_and_ball_envelope_lines_agree_with_the_reference(name, 
     defect turns through the load zone once a revolution); the ball's 2 x BSF (BSF = fc r_o
     / r_b, the ball's spin relative to the cage; the defect meets both races once a spin),
     its cage sidebands 2 x BSF +- fc and the cage line fc (the ball carries the defect round
-    the load zone). ark436l2sa at the config's rtol 1e-5 against dopri5 at 1e-6, four
+    the load zone). ark436l2sa at the config's 12 kHz rtol (1e-4) against dopri5 at 1e-6, four
     independent starts of 0.5 s: frequencies within 1 % (the issue's; a start scatters by
     0.02-0.1 %), levels within three standard errors of the difference of the four-start
     means from the measured scatter (``INNER_RACE_LINES_SD_DB``, ``BALL_LINES_SD_DB``):
     1.1, 1.6, 1.2, 1.0 dB (inner race), 0.8, 0.9, 1.0, 0.9 dB (ball). Over 24 starts
     (``scripts/method_agreement_cwru.py``, families 0 and 1) every difference is within
-    -0.45..+0.39 dB and the issue's 0.5 dB; four starts cannot test 0.5 dB. The ball's own
+    -0.37..+0.40 dB at 1e-4 (-0.45..+0.39 dB at 1e-5; at 3e-4 every ball line reads
+    0.14-0.45 dB high, and this test's four starts put 2 x BSF at +1.02 dB, failing it) and
+    the issue's 0.5 dB; four starts cannot test 0.5 dB. The ball's own
     BSF line stands no higher than the envelope floor (not a statistic, not tested). What
     fails it: ark's defect 30 % wider (+2.2 to +3.0 dB on every line, as on the outer race);
     ark at rtol 1e-3 passes (within 0.45 dB): these lines see the impacts, not the

@@ -213,10 +213,12 @@ def test_sweeping_the_seed_keeps_the_given_value_in_its_own_column():
 # or every existing dataset would be simulated again on its next resume or cron run.
 PINNED_RUN_IDS = {
     "demo_sweep.yaml": ("99e5b5a3d58d9370", 158111436469693298, "9ff2c0b7504e2eaa"),
-    # remade on purpose twice: when the config's rtol went to 1e-5 (converged on this rig),
-    # and when its accelerations became averaged (the sampled ones aliased the impacts) and
-    # its method ark436l2sa (agreeing with dopri5 once the recording no longer aliased)
-    "cwru_6205_1797rpm.yaml": ("cf9c550fdf9474a9", 261476633528107810, "fbbee85c58f5e1fd"),
+    # remade on purpose three times: when the config's rtol went to 1e-5 (converged on this
+    # rig); when its accelerations became averaged (the sampled ones aliased the impacts) and
+    # its method ark436l2sa (agreeing with dopri5 once the recording no longer aliased); and
+    # when its 12 kHz runs' rtol went to 1e-4 (the tolerance by the recorded band: the
+    # 48 kHz runs, the last one among them, kept their ids)
+    "cwru_6205_1797rpm.yaml": ("7455d0dd7211e171", 5296186522206542002, "fbbee85c58f5e1fd"),
 }
 
 
