@@ -175,7 +175,8 @@ def _sim2real():
 
 def test_the_fan_end_domain_is_the_drive_ends_with_its_own_values(tmp_path):
     """``domain_fe.yaml`` extends ``domain.yaml``: every value is the drive end's but the
-    6203's (radial load, rotor share, ball index 0-7 for 8 balls, the base bearing); its
+    6203's (radial load, rotor share, clearance or preload, ball index 0-7 for 8 balls, the
+    base bearing); its
     sweeps, from the shipped fan-end rig, draw no mode the scenario refuses (its top mode
     sits at 21.85 kHz: 10 % above would pass the 24 kHz limit of a 12 kHz record); and
     ``end_records`` keeps the healthy and fan-end records only."""
@@ -188,6 +189,7 @@ def test_the_fan_end_domain_is_the_drive_ends_with_its_own_values(tmp_path):
     changed = {
         ("common", "operating.radial_load_n"),
         ("common", "structure.inner_ring.rotor_mass_kg"),
+        ("common", "bearing.clearance_um"),
         ("base", "name"),
         ("base", "bearing"),
     }
