@@ -119,8 +119,7 @@ def _initial_guess_um(p: StaticProblem, take_up: float = 0.5, seat_m: float = 0.
         return np.concatenate([outer, outer]) * 1e6
     z = len(p.ball_angles_rad)
     k_n = (p.inner_hertz_n_m15 ** (-2 / 3) + p.outer_hertz_n_m15 ** (-2 / 3)) ** -1.5
-    # a preload (negative play) leaves no play to take up
-    play = max(p.outer_race_radius_m - p.inner_race_radius_m - 2 * p.ball_radius_m, 0.0)
+    play = 0.5 * (p.outer_race_radius_m - p.inner_race_radius_m - 2 * p.ball_radius_m) * 2
     shift = take_up * play + (5.0 * force / (z * k_n)) ** (2 / 3)
     if seat_m:  # across the play to the nearest ball (it may straddle the load line)
         psi = np.asarray(p.ball_angles_rad, dtype=float)

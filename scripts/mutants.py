@@ -635,6 +635,20 @@ MUTANTS: tuple[Mutant, ...] = (
         ("tests/test_averaged_acceleration.py",),
     ),
     Mutant(
+        "preload.equivalent_squeeze_carries_the_whole_contact_load",
+        "bearing_cli/preload.py",
+        "return -2.0 * (q * math.cos(alpha) / k_n) ** (2.0 / 3.0)",
+        "return -2.0 * (q / k_n) ** (2.0 / 3.0)",
+        ("tests/test_preload.py",),
+    ),
+    Mutant(
+        "preload.free_contact_angle_without_the_clearance",
+        "bearing_cli/preload.py",
+        "return math.acos(1.0 - max(g.clearance_m, 0.0) / (2.0 * a0))",
+        "return 0.0",
+        ("tests/test_preload.py",),
+    ),
+    Mutant(
         "dataset.seeds_ignore_the_repeat",
         IDENT,
         """f'{{"base_seed":{canonical_json(self._base_seed)},"repeat":{repeat},'""",
