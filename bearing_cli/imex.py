@@ -133,11 +133,17 @@ FIRST_STAGE = rosenbrock.N_STAGE_ROWS  # rows of F_2 .. F_6 (F_1 is F0)
 N_STAGE_ROWS = FIRST_STAGE + N_STAGES - 1
 
 
+# Accepted steps between two assemblies of the balls' damping blocks ``G`` (also assembled
+# at the start of ``integrate`` and after a rejected step; docs/integrators.md).
+REFRESH_EVERY = 1
+
+
 class Workspace(NamedTuple):
     """Scratch arrays of ``integrate``: stage derivatives and states, the kernel's work
     arrays (steps and recording instants), the Jacobian the balls' damping is read from,
     each ball's ``G = M^-1 C`` and ``(I + h gamma G)^-1`` (3x3 on its x, y, spin
-    velocities) and the implicit parts of the stages (per stage, ball velocity and ball)."""
+    velocities) and the implicit parts of the stages (per stage, ball velocity and ball);
+    ``refresh_every``: the accepted steps between two assemblies of ``G``."""
 
     stages: np.ndarray
     contact: np.ndarray
@@ -146,9 +152,14 @@ class Workspace(NamedTuple):
     relaxation: np.ndarray
     solve: np.ndarray
     implicit: np.ndarray
+    refresh_every: int
 
 
-def new_workspace(layout: StateLayout) -> Workspace:
+def new_workspace(layout: StateLayout, refresh_every: int = REFRESH_EVERY) -> Workspace:
+    """The workspace of ``integrate`` for ``layout``; ``G`` is assembled every
+    ``refresh_every`` (>= 1) accepted steps."""
+    if refresh_every < 1:
+        raise ValueError(f"refresh_every must be at least 1, got {refresh_every}")
     z = layout.n_balls
     return Workspace(
         np.zeros((N_STAGE_ROWS, layout.n_state)),
@@ -158,6 +169,7 @@ def new_workspace(layout: StateLayout) -> Workspace:
         np.zeros((z, N_BODY_DOF, N_BODY_DOF)),
         np.zeros((z, N_BODY_DOF, N_BODY_DOF)),
         np.zeros((N_STAGES, N_BODY_DOF, z)),
+        int(refresh_every),
     )
 
 
@@ -248,6 +260,18 @@ def _combine(h, st):
         err[i] = h * de
 
 
+@njit(cache=True, inline="always", _nrt=False)
+def _refresh_after_rejection(g_age, t, y, params, scratch, contact, jac, g):
+    """Assemble ``g`` at ``y`` again after a rejected step unless it was assembled there
+    (``g_age`` 0); the stages overwrote ``contact``, so the kernel runs at ``y`` first
+    (into ``scratch``, a free row). Returns the kernel evaluations it made (0 or 1)."""
+    if g_age == 0:
+        return 0
+    rhs(t, y, params, scratch, contact)
+    ball_relaxation(y, params, contact, jac, g)
+    return 1
+
+
 # _nrt=False: the driver allocates every array (new_workspace), so no reference counting
 @njit(cache=True, _nrt=False)
 def integrate(state, t0, t_end, params, options, recording, workspace):
@@ -260,6 +284,7 @@ def integrate(state, t0, t_end, params, options, recording, workspace):
     contact, contact_tmp = workspace.contact, workspace.contact_tmp
     jac, g, solve = workspace.jacobian, workspace.relaxation, workspace.solve
     implicit = workspace.implicit
+    refresh_every = workspace.refresh_every
     z = params.bodies.n_balls
     nd = params.bodies.mass.shape[0]
     n = state.shape[0]
@@ -271,6 +296,7 @@ def integrate(state, t0, t_end, params, options, recording, workspace):
     h = min(options.first_step, h_max)
     rhs(t, y, params, f0, contact)
     ball_relaxation(y, params, contact, jac, g)
+    g_age = 0  # accepted steps since ``g`` was assembled (at the current ``y`` if 0)
     n_rhs = 1
     n_acc = 0
     n_rej = 0
@@ -305,6 +331,8 @@ def integrate(state, t0, t_end, params, options, recording, workspace):
                 status = NON_FINITE
                 t_fail = t
                 break
+            n_rhs += _refresh_after_rejection(g_age, t, y, params, f1, contact, jac, g)
+            g_age = 0
             continue
 
         if en <= 1.0:
@@ -320,7 +348,10 @@ def integrate(state, t0, t_end, params, options, recording, workspace):
                 f0[i] = f1[i]
             if t >= recording.t0:
                 raise_peaks(recording, y, f0, contact, z)
-            ball_relaxation(y, params, contact, jac, g)
+            g_age += 1
+            if g_age >= refresh_every:
+                ball_relaxation(y, params, contact, jac, g)
+                g_age = 0
             n_acc += 1
             if h < min_step and t < t_end:
                 min_step = h
@@ -331,6 +362,8 @@ def integrate(state, t0, t_end, params, options, recording, workspace):
             h = step_control.pi_rejected(h, en, EXPONENT)
             n_rej += 1
             rejected_last = True
+            n_rhs += _refresh_after_rejection(g_age, t, y, params, f1, contact, jac, g)
+            g_age = 0
         if h < h_min:
             status = STEP_COLLAPSE
             t_fail = t
