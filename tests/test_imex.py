@@ -101,6 +101,37 @@ def test_fourth_order_with_a_coupled_implicit_block():
         assert 3.7 < order < 4.5, order
 
 
+def _solve_refreshed(g_true, v0, n_steps, every, t_end=1.0):
+    """As ``_solve``, but the split's block is not the problem's: it is ``g_true`` scaled
+    column by column by ``1 + v^2 / 4`` at the state where it was last assembled, at the start
+    and every ``every`` steps (``integrate``'s ``refresh_every``: frozen between)."""
+    f, exact = _problem(g_true)
+    y = np.zeros(2 * ND)
+    y[0] = 1.0
+    y[BALL_V] = v0
+    h = t_end / n_steps
+    for k in range(n_steps):
+        if k % every == 0:
+            g = g_true * (1.0 + 0.25 * y[BALL_V] ** 2)
+        y, _ = _step(f, k * h, y, h, g)
+    x_ref, v_ref = exact(t_end, v0)
+    return abs(y[0] - x_ref), np.max(np.abs(y[BALL_V] - v_ref))
+
+
+@pytest.mark.parametrize("every", [1, 4, 7])
+def test_fourth_order_with_the_block_refreshed_every_k_steps(every):
+    """``f_E + f_I = f`` for any ``G``, so a block that is not the problem's Jacobian
+    (its columns scaled 1.06-2x by the state where it was assembled) and is refreshed only
+    every ``every`` steps leaves the method of order 4: the observed order between 40 and
+    80 steps (``h lambda <= 0.65``) is within 0.3 of 4 (measured 3.87-3.88 for 1, 4 and 7;
+    3.89 with the exact block)."""
+    e40 = _solve_refreshed(G_MILD, V0, 40, every)
+    e80 = _solve_refreshed(G_MILD, V0, 80, every)
+    for coarse, fine in zip(e40, e80, strict=True):
+        order = np.log2(coarse / fine)
+        assert 3.7 < order < 4.5, order
+
+
 def test_embedded_estimate_is_third_order():
     """The local error estimate of one step scales as ``h^4`` (embedded order 3): halving
     ``h`` divides it by 16 within 20 %."""
@@ -391,3 +422,46 @@ def test_cwru_48k_shaft_region_agrees_with_the_reference():
     ref = _cwru_48k_shaft_region("dopri5", rtol=1e-6)
     ark = _cwru_48k_shaft_region(imex.NAME)
     assert abs(ark[:, 0].mean() - ref[:, 0].mean()) < 3.5
+
+
+def _cwru_12k_healthy(duration_s):
+    data = yaml.safe_load((CONFIGS / "cwru_6205_1797rpm.yaml").read_text())
+    data.pop("sweep")
+    data["faults"] = []
+    data["sensor"]["noise"] = {"accel_rms_m_s2": 0.0}
+    data["simulation"].update(duration_s=duration_s, rtol=_config_rtol(12_000))
+    return build_model(scenario_from_dict(data, "cwru healthy"))
+
+
+def _cwru_steps(monkeypatch, refresh_every):
+    """Accepted and rejected steps of the CWRU rig at 12 kHz (healthy, noise off, its 12 kHz
+    rtol, 0.07 s from the config's start: the warm-up's transient and 20 ms recorded) with
+    the balls' damping blocks assembled every ``refresh_every`` accepted steps."""
+    import functools
+
+    workspace = functools.partial(imex.new_workspace, refresh_every=refresh_every)
+    monkeypatch.setattr(imex, "new_workspace", workspace)
+    d = simulate_model(_cwru_12k_healthy(0.02)).diagnostics
+    monkeypatch.undo()
+    return d.accepted_steps, d.rejected_steps
+
+
+def test_damping_blocks_refreshed_every_k_steps_keep_the_step(monkeypatch):
+    """The blocks ``G`` decide which modes the step passes over stably, not the order: on
+    the CWRU rig refreshed every ``REFRESH_EVERY`` steps (the default) or every 8, the step
+    is that of a refresh every step (accepted steps within 1 %, measured -0.05 % at 8,
+    rejections within 10 of it), while ``G`` assembled only at the start of each
+    integration chunk (0.05 s) and after rejections costs 28 % more steps: the spin
+    relaxation outruns a stale block (6446, 6443 and 8225 steps, 1, 1 and 8 rejected)."""
+    every_step = _cwru_steps(monkeypatch, 1)
+    for every in {imex.REFRESH_EVERY, 8}:
+        acc, rej = _cwru_steps(monkeypatch, every)
+        assert acc == pytest.approx(every_step[0], rel=0.01)
+        assert rej <= every_step[1] + 10
+    stale = _cwru_steps(monkeypatch, 10**9)
+    assert stale[0] > 1.1 * every_step[0]
+
+
+def test_refresh_every_is_at_least_one():
+    with pytest.raises(ValueError, match="refresh_every must be at least 1, got 0"):
+        imex.new_workspace(_cwru_12k_healthy(0.01).layout, refresh_every=0)
