@@ -15,9 +15,10 @@ implicit part here is each ball's own damping block,
 with ``C_j`` the ball's block of ``contact_jacobian``'s damping matrix (the traction
 slopes ``mu Q s0^2 / (u_e (s^2 + s0^2)^1.5)`` along each race contact's slip direction,
 which couples the spin with the tangential velocity, and the normal contact dampers),
-frozen over a step, and ``f_E = f - f_I``. ``f_E + f_I = f`` exactly and a frozen linear
-``f_I`` is a legitimate additive split, so the method keeps its order whatever ``G`` is;
-``G`` only decides which modes are stepped over. An implicit stage is one 3x3 solve per
+frozen over a step (and assembled every ``REFRESH_EVERY`` steps, below), and ``f_E = f -
+f_I``. ``f_E + f_I = f`` exactly and a frozen linear ``f_I`` is a legitimate additive
+split, so the method keeps its order whatever ``G`` is; ``G`` only decides which modes
+are stepped over. An implicit stage is one 3x3 solve per
 ball, no coupled solve. (A spin-only diagonal, tried first, left the spin-tangential
 coupling explicit: on the CWRU rig the step stayed near 7.7 us with a quarter of the steps
 rejected at rtol 1e-4; the block takes 11.7 us steps with almost none.)
@@ -42,9 +43,18 @@ Step control and output
 -----------------------
 The error test and norm of ``integrator`` (``simulation.tolerances``), Hairer's PI
 controller (``step_control``) with the embedded order 3 (exponent 1/4). ``f(y_new)`` is
-the next step's first stage, so a step costs six evaluations of ``rhs`` (as Dormand-Prince) plus the
-balls' damping blocks for ``G`` (``contact_jacobian.assemble_ball_damping``). Between
-the step ends the state is the cubic Hermite interpolant of ``y`` and ``f``
+the next step's first stage, so a step costs six evaluations of ``rhs`` (as Dormand-Prince)
+and the 3x3 inverses ``(I + h gamma G_j)^-1`` (``factor_stages``, every step: they depend
+on ``h``). The balls' damping blocks ``G`` (``contact_jacobian.assemble_ball_damping``,
+~1.2 evaluations, 13 % of a step on the CWRU rig) are assembled at the start, every
+``REFRESH_EVERY`` accepted steps and after a rejected step (with ``rhs`` at ``y`` first,
+one more evaluation, unless ``G`` is already ``y``'s), and are kept from the step where
+they were assembled in between; the split stays exact, only its stability margin moves.
+``REFRESH_EVERY = 1`` (every step): refreshing every 8 steps takes the same steps and
+5-11 % fewer instructions on the CWRU rig, but its agreement runs had three rows outside
+the criterion (as had every-step ``G``'s on the same starts; docs/integrators.md,
+"Refreshing the balls' damping blocks every K steps"; ``scripts/bench_refresh.py``).
+Between the step ends the state is the cubic Hermite interpolant of ``y`` and ``f``
 (``rosenbrock``'s recorder, the same rows of the stage array), and ``Options``,
 ``Recording`` and ``StepStats`` are ``integrator``'s.
 """
