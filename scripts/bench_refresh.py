@@ -20,7 +20,7 @@ equals the first ``K``'s bit for bit. The last line is
 ``--callgrind 0.01,0.05`` instead runs every case and ``K`` once for each of those record
 lengths after a short warm-up (compilation and caches), switching valgrind's
 instrumentation on only around each run and dumping its profile (``callgrind_control -i
-on|off``, ``--dump`` on its own pid; under valgrind's start-up, ~9 min here, so all in one
+on|off``, ``--dump`` on its own pid; valgrind's start-up takes minutes here, so all in one
 process):
 
     valgrind --tool=callgrind --instr-atstart=no --callgrind-out-file=cg.out \\
