@@ -50,10 +50,11 @@ on ``h``). The balls' damping blocks ``G`` (``contact_jacobian.assemble_ball_dam
 ``REFRESH_EVERY`` accepted steps and after a rejected step (with ``rhs`` at ``y`` first,
 one more evaluation, unless ``G`` is already ``y``'s), and are kept from the step where
 they were assembled in between; the split stays exact, only its stability margin moves.
-``REFRESH_EVERY = 1`` (every step): refreshing every 8 steps takes the same steps and
-5-11 % fewer instructions on the CWRU rig, but its agreement runs had three rows outside
-the criterion (as had every-step ``G``'s on the same starts; docs/integrators.md,
-"Refreshing the balls' damping blocks every K steps"; ``scripts/bench_refresh.py``).
+``REFRESH_EVERY = 8``: on the CWRU rig it takes the same steps as refreshing every step
+(within 0.3 %), 5-11 % fewer instructions and 7-14 % less time, and its records agree with
+dopri5's by the criterion of docs/integrators.md (no excess that reproduces in another seed
+family; "Refreshing the balls' damping blocks every K steps"; ``scripts/bench_refresh.py``);
+``new_workspace(layout, 1)`` gives every-step blocks, the records before session 8.
 Between the step ends the state is the cubic Hermite interpolant of ``y`` and ``f``
 (``rosenbrock``'s recorder, the same rows of the stage array), and ``Options``,
 ``Recording`` and ``StepStats`` are ``integrator``'s.
@@ -145,7 +146,7 @@ N_STAGE_ROWS = FIRST_STAGE + N_STAGES - 1
 
 # Accepted steps between two assemblies of the balls' damping blocks ``G`` (also assembled
 # at the start of ``integrate`` and after a rejected step; docs/integrators.md).
-REFRESH_EVERY = 1
+REFRESH_EVERY = 8
 
 
 class Workspace(NamedTuple):
