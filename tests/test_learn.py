@@ -70,6 +70,27 @@ def test_train_keeps_the_feature_config_labels_and_digest(tmp_path):
     )
 
 
+def test_the_training_digest_names_the_runs_not_their_wall_times():
+    """Reproducibility: the same simulated runs give the same ``train_digest`` however long
+    each took (``wall_time_s``) and in whatever order the tables were read; any change of a
+    feature value, a label or a run's seed changes it."""
+    from bearing_cli.learn.model import table_digest
+
+    table = feature_table()
+    table["wall_time_s"] = 1.0
+    table["seed"] = np.arange(len(table))
+    slower = table.assign(wall_time_s=np.linspace(2.0, 9.0, len(table)))
+    shuffled = slower.sample(frac=1.0, random_state=1).reset_index(drop=True)
+    assert table_digest(table) == table_digest(slower) == table_digest(shuffled)
+    changed_feature = table.copy()
+    changed_feature.loc[3, "ch:kurtosis"] += 1e-12
+    changed_label = table.copy()
+    changed_label.loc[0, "fault_type"] = "outer"
+    changed_seed = table.assign(seed=table["seed"] + 1)
+    digests = {table_digest(t) for t in (table, changed_feature, changed_label, changed_seed)}
+    assert len(digests) == 4
+
+
 def test_training_on_real_recordings_is_refused(tmp_path):
     with pytest.raises(ModelError, match="real recordings are test data only"):
         train(feature_table(origin="real"), FeatureConfig(), "x")

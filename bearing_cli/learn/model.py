@@ -3,7 +3,8 @@
 The stored model (``joblib``) is a ``TrainedModel``: the fitted pipeline, the feature
 names it reads (without the channel prefix), the ``FeatureConfig`` that computed them, the
 label set, the channel, sample rate and record length of the training runs, and the
-sha256 digest of the training tables. ``bearing evaluate`` recomputes exactly those
+sha256 digest of the training table's content (``table_digest``: the same runs give the
+same digest, whatever their wall times). ``bearing evaluate`` recomputes exactly those
 features with that configuration.
 
 Real recordings are test data only: ``check_simulated`` refuses any table with a row whose
@@ -149,10 +150,26 @@ def channel_of(table: pd.DataFrame, channel: str | None) -> str:
     return channel
 
 
-def table_digest(paths: Sequence[str | Path]) -> str:
+# Run-time metadata of a run: how long it took says nothing about what a model learns
+VOLATILE_COLUMNS = ("wall_time_s",)
+
+
+def table_digest(table: pd.DataFrame) -> str:
+    """sha256 of what a model is trained on: every column of ``table`` but the run-time
+    metadata, its rows in recording-id order and its columns by name. The same simulated
+    runs give the same digest however long they took to simulate and in whatever order
+    their tables were read, so a model's ``train_digest`` names its training data."""
+    kept = table.drop(columns=[c for c in VOLATILE_COLUMNS if c in table.columns])
+    if "recording_id" in kept.columns:
+        kept = kept.sort_values("recording_id", kind="stable")
     digest = hashlib.sha256()
-    for p in paths:
-        digest.update(hashlib.sha256(Path(p).read_bytes()).digest())
+    for name in sorted(kept.columns, key=str):
+        column = kept[name]
+        digest.update(f"{name}\0{column.dtype}\0".encode())
+        if column.dtype.kind in "biuf":
+            digest.update(np.ascontiguousarray(column.to_numpy()).tobytes())
+        else:
+            digest.update("\0".join(map(str, column.tolist())).encode())
     return digest.hexdigest()
 
 
@@ -218,7 +235,7 @@ def train_on_tables(
     stored = next(iter(configs))
     table = pd.concat(frames, ignore_index=True)
     check_simulated(table, ", ".join(map(str, paths)))
-    model = train(table, FeatureConfig(), table_digest(paths), channel)
+    model = train(table, FeatureConfig(), table_digest(table), channel)
     if stored:
         model.feature_config = json.loads(stored)
         model.config()  # it must rebuild
