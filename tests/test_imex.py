@@ -72,14 +72,20 @@ def _step(f, t, y, h, g):
     return st[imex.Y_NEW].copy(), st[imex.ERR].copy()
 
 
-def _solve(g, v0, n_steps, t_end=1.0):
+def _solve(g, v0, n_steps, t_end=1.0, block=None, every=1):
+    """Errors of position and ball velocities at ``t_end`` after ``n_steps`` steps on the
+    problem with block ``g``; the split's block is ``g`` itself, or ``block(y)`` assembled
+    at the start and every ``every`` steps (``integrate``'s ``refresh_every``)."""
     f, exact = _problem(g)
     y = np.zeros(2 * ND)
     y[0] = 1.0
     y[BALL_V] = v0
     h = t_end / n_steps
+    split = g
     for k in range(n_steps):
-        y, _ = _step(f, k * h, y, h, g)
+        if block is not None and k % every == 0:
+            split = block(y)
+        y, _ = _step(f, k * h, y, h, split)
     x_ref, v_ref = exact(t_end, v0)
     return abs(y[0] - x_ref), np.max(np.abs(y[BALL_V] - v_ref))
 
@@ -101,21 +107,10 @@ def test_fourth_order_with_a_coupled_implicit_block():
         assert 3.7 < order < 4.5, order
 
 
-def _solve_refreshed(g_true, v0, n_steps, every, t_end=1.0):
-    """As ``_solve``, but the split's block is not the problem's: it is ``g_true`` scaled
-    column by column by ``1 + v^2 / 4`` at the state where it was last assembled, at the start
-    and every ``every`` steps (``integrate``'s ``refresh_every``: frozen between)."""
-    f, exact = _problem(g_true)
-    y = np.zeros(2 * ND)
-    y[0] = 1.0
-    y[BALL_V] = v0
-    h = t_end / n_steps
-    for k in range(n_steps):
-        if k % every == 0:
-            g = g_true * (1.0 + 0.25 * y[BALL_V] ** 2)
-        y, _ = _step(f, k * h, y, h, g)
-    x_ref, v_ref = exact(t_end, v0)
-    return abs(y[0] - x_ref), np.max(np.abs(y[BALL_V] - v_ref))
+def _scaled_block(y):
+    """A block that is not the problem's Jacobian: ``G_MILD`` scaled column by column by
+    ``1 + v^2 / 4`` at the state where it is assembled."""
+    return G_MILD * (1.0 + 0.25 * y[BALL_V] ** 2)
 
 
 @pytest.mark.parametrize("every", [1, 4, 7])
@@ -125,8 +120,8 @@ def test_fourth_order_with_the_block_refreshed_every_k_steps(every):
     every ``every`` steps leaves the method of order 4: the observed order between 40 and
     80 steps (``h lambda <= 0.65``) is within 0.3 of 4 (measured 3.87-3.88 for 1, 4 and 7;
     3.89 with the exact block)."""
-    e40 = _solve_refreshed(G_MILD, V0, 40, every)
-    e80 = _solve_refreshed(G_MILD, V0, 80, every)
+    e40 = _solve(G_MILD, V0, 40, block=_scaled_block, every=every)
+    e80 = _solve(G_MILD, V0, 80, block=_scaled_block, every=every)
     for coarse, fine in zip(e40, e80, strict=True):
         order = np.log2(coarse / fine)
         assert 3.7 < order < 4.5, order
