@@ -71,6 +71,7 @@ from .layout import (
     POCKET_SIN,
     RACE_DEV,
     RACE_FACTOR,
+    RACE_PIT_SUPPORT,
     RACE_FORCE,
     RACE_SLIP,
     StateLayout,
@@ -208,7 +209,8 @@ def _race(p, y, work, jac, nd, inner, ball_only):
         if delta <= 0.0:
             continue
         k_n = 1.5 * q / delta
-        c_n = k_hertz * work[rows + RACE_FACTOR, j] * chi * delta * np.sqrt(delta)
+        k_contact = k_hertz * work[rows + RACE_FACTOR, j] * work[rows + RACE_PIT_SUPPORT, j]
+        c_n = k_contact * chi * delta * np.sqrt(delta)
         if ball_only:
             _add_ball(jac.damping.ball, j, nx, ny, 0.0, c_n)
         else:

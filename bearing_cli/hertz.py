@@ -110,6 +110,16 @@ def contact_semi_axes_m(
     return a_star * scale, b_star * scale
 
 
+def semi_axis_per_root_approach(curv: ContactCurvature, young_pa: float, poisson: float) -> float:
+    """``A`` (m^0.5) of ``a = A sqrt(delta)``: the contact ellipse's semi-axis ``a`` (across
+    the rolling direction) at the approach ``delta``. Both grow with the load as ``Q^(1/3)``
+    and ``Q^(2/3)`` (``contact_semi_axes_m``, ``hertz_constant_exact``), so ``a^2 / delta``
+    does not depend on the load."""
+    k = hertz_constant_exact(curv, young_pa, poisson)
+    a, _ = contact_semi_axes_m(curv, 1.0, young_pa, poisson)
+    return a / math.sqrt(k ** (-2.0 / 3.0))  # delta(1 N) = K^(-2/3)
+
+
 def hertz_constant_brewe_hamrock(curv: ContactCurvature, young_pa: float, poisson: float) -> float:
     """``K`` (N/m^1.5) from the Brewe-Hamrock 1977 approximations (NASA TM-81691 ch. 3)."""
     rx = 1.0 / (curv.rho_11 + curv.rho_21)

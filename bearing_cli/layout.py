@@ -83,8 +83,11 @@ FIRST_BALL_DOF = N_BODY_DOF * FIRST_BALL_BODY
     RACE_FACTOR,  # stiffness-window factor
     RACE_ANGLE,  # contact angle in the fixed frame (rad), when faults need it
     RACE_U_RACE,  # position of the contact in the race's profile table
-) = range(11)
-N_RACE_ROWS = 11
+    RACE_PIT_OFFSET,  # the contact's distance from a pit's centre along the race (m)
+    RACE_PIT_RADIUS,  # that pit's radius (m); 0: no pit under the contact
+    RACE_PIT_SUPPORT,  # 1 - the share of the Hertz load the pit takes out (pit.py)
+) = range(14)
+N_RACE_ROWS = 14
 # the races' blocks, in the order of ``Surface``
 OUTER_ROWS = N_RACE_ROWS * int(Surface.OUTER_RACE)
 INNER_ROWS = N_RACE_ROWS * int(Surface.INNER_RACE)

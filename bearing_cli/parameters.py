@@ -125,6 +125,20 @@ class Gaps(NamedTuple):
     # passages alternating; < 0 where the defect misses the contact
     schedule: np.ndarray  # (n_gaps,) int
     schedule_half_rad: np.ndarray  # (n_schedules, 2 n_revolutions)
+    # > 0: a round pit of this radius (m) in a race (pit.py), which removes no depth; the
+    # window is the arc a contact can overlap it over
+    pit_radius_m: np.ndarray  # (n_gaps,)
+
+
+class Pits(NamedTuple):
+    """What the race contacts need of round pits (``pit.py``), by race (``Surface``)."""
+
+    on: np.ndarray  # (2,) int: 1 where the race has a pit
+    # (2, n_s, n_r): the share F of the Hertz load a pit takes out, at |s| / (r + b) and
+    # r / (r + a) on a uniform grid of [0, 1] each (pit.removed_share_table)
+    table: np.ndarray
+    a_per_root_m: np.ndarray  # (2,) A of the semi-axis across, a = A sqrt(delta)
+    b_over_a: np.ndarray  # (2,) the contact ellipse's aspect ratio
 
 
 class Windows(NamedTuple):
@@ -157,6 +171,7 @@ class FaultParams(NamedTuple):
     gaps: Gaps
     windows: Windows
     edges: Edges
+    pits: Pits
     ball_profiles: bool  # a ball surface has a deviation table
     outer_angles: bool  # the outer contacts need their angles (a profile, gap or window)
     inner_angles: bool  # the same for the inner contacts
@@ -327,6 +342,7 @@ def fault_params(arrays: FaultArrays) -> FaultParams:
             depth_m=arrays.gap_depth_m,
             schedule=arrays.gap_schedule,
             schedule_half_rad=arrays.gap_schedule_half_rad,
+            pit_radius_m=arrays.gap_pit_radius_m,
         ),
         windows=Windows(
             surface=arrays.window_surface,
@@ -345,6 +361,12 @@ def fault_params(arrays: FaultArrays) -> FaultParams:
             hertz_inner_n_m15=arrays.edge_hertz_inner_n_m15,
             gap=arrays.edge_gap,
             shift_side=arrays.edge_shift_side,
+        ),
+        pits=Pits(
+            on=arrays.pit_on,
+            table=arrays.pit_table,
+            a_per_root_m=arrays.pit_a_per_root_m,
+            b_over_a=arrays.pit_b_over_a,
         ),
         ball_profiles=ball_profiles,
         outer_angles=race_needs_angles(Surface.OUTER_RACE),

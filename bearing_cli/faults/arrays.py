@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import surfaces
+from .. import pit, surfaces
 from ..geometry import BearingGeometry
 from ..layout import Surface
 from .checks import check_faults
@@ -62,6 +62,11 @@ class FaultArrays:
     gap_schedule: np.ndarray
     gap_schedule_half_rad: np.ndarray
     edge_shift_side: np.ndarray
+    gap_pit_radius_m: np.ndarray
+    pit_on: np.ndarray
+    pit_table: np.ndarray
+    pit_a_per_root_m: np.ndarray
+    pit_b_over_a: np.ndarray
 
 
 class FaultArraysBuilder:
@@ -80,7 +85,7 @@ class FaultArraysBuilder:
         self._value = np.zeros((n_surfaces, table_size))
         self._slope = np.zeros((n_surfaces, table_size))
         self._profile_on = np.zeros(n_surfaces, dtype=np.int64)
-        self._gaps: list[tuple[int, float, float, float]] = []
+        self._gaps: list[tuple[int, float, float, float, float]] = []
         self._gap_schedule: list[int] = []
         self._schedules: list[np.ndarray] = []
         self._windows: list[tuple[int, float, float, float]] = []
@@ -108,13 +113,20 @@ class FaultArraysBuilder:
         """A gap in surface ``row``; returns its gap row (for ``add_edge``).
         ``passage_half_rad`` (a ball's gap): its half-width at each passage through a
         contact, outer and inner race alternating (``spin_axis.passage_schedule``)."""
-        self._gaps.append((row, centre_rad, half_rad, depth_m))
+        self._gaps.append((row, centre_rad, half_rad, depth_m, 0.0))
         if passage_half_rad is None:
             self._gap_schedule.append(-1)
         else:
             self._gap_schedule.append(len(self._schedules))
             self._schedules.append(np.asarray(passage_half_rad, dtype=float))
         return len(self._gaps) - 1
+
+    def add_pit(self, race: Surface, centre_rad: float, radius_m: float) -> None:
+        """A round pit of radius ``radius_m`` in ``race`` (``pit.py``): a gap row that
+        removes no depth and carries the pit's radius, over the arc a contact can overlap."""
+        half = pit.window_half_rad(self.geometry, race, radius_m, self.radial_load_n)
+        self._gaps.append((int(race), centre_rad, half, 0.0, radius_m))
+        self._gap_schedule.append(-1)
 
     def add_edge(
         self,
@@ -143,6 +155,15 @@ class FaultArraysBuilder:
         def col(rows, k, dtype=float):
             return np.array([r[k] for r in rows], dtype=dtype)
 
+        pit_radius = col(gaps, 4)
+        races = (Surface.OUTER_RACE, Surface.INNER_RACE)
+        pit_on = np.array([(pit_radius[col(gaps, 0, np.int64) == r] > 0).any() for r in races])
+        if pit_on.any():
+            shapes = [pit.ellipse_shape(self.geometry, r) for r in races]
+            pit_table = np.stack([pit.removed_share_table(ratio) for _, ratio in shapes])
+        else:
+            shapes = [(0.0, 0.0)] * 2
+            pit_table = np.zeros((2, 2, 2))
         return FaultArrays(
             profile_on=self._profile_on,
             profile_value_m=value,
@@ -171,6 +192,11 @@ class FaultArraysBuilder:
                 np.stack(self._schedules) if self._schedules else np.zeros((0, 2))
             ),
             edge_shift_side=col(edges, 7),
+            gap_pit_radius_m=pit_radius,
+            pit_on=pit_on.astype(np.int64),
+            pit_table=pit_table,
+            pit_a_per_root_m=np.array([a for a, _ in shapes]),
+            pit_b_over_a=np.array([ratio for _, ratio in shapes]),
         )
 
 

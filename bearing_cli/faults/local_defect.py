@@ -1,9 +1,15 @@
-"""``local_defect``: a gap in a surface with rounded edges (the paper's second model).
+"""``local_defect``: a gap in a surface with rounded edges (the paper's second model), or
+a round pit in a race narrower than the contact.
 
-A ball entering the gap loses the surface and meets the circles rounding its edges (the
-kernel's edge elements); that contact is Hertzian with the circle's curvature, so entry
-and exit impacts come from geometry. The sharp-edge closed forms (how deep a ball sinks
-into a gap) are in ``surfaces.py``.
+``shape: slot`` (the paper's): the gap spans the whole contact. A ball entering it loses
+the surface and meets the circles rounding its edges (the kernel's edge elements); that
+contact is Hertzian with the circle's curvature, so entry and exit impacts come from
+geometry. The sharp-edge closed forms (how deep a ball sinks into a gap) are in
+``surfaces.py``.
+
+``shape: pit`` (a race only): a round pit of diameter ``width_mm``, as EDM seeds them. The
+race beside the pit still carries the ball, whose contact force loses the share of its
+Hertz load the pit's area carried (``pit.py``); no edge elements.
 """
 
 from __future__ import annotations
@@ -77,7 +83,7 @@ class LocalDefect(Fault):
 
     label_detail: ClassVar[str] = "local"
     # without spin_axis an entry dumps as before it existed (run ids, seeds, labels)
-    added_fields = ("spin_axis",)
+    added_fields = ("spin_axis", "shape")
 
     kind: Literal["local_defect"]
     position_deg: float = Field(
@@ -87,7 +93,14 @@ class LocalDefect(Fault):
         allow_inf_nan=False,
         description="centre of the gap, degrees from +x in the surface's frame",
     )
-    width_mm: float = Field(ge=0, allow_inf_nan=False, description="arc length of the gap, mm")
+    width_mm: float = Field(
+        ge=0, allow_inf_nan=False, description="arc length of the gap (a pit: its diameter), mm"
+    )
+    shape: Literal["slot", "pit"] = Field(
+        "slot",
+        description="slot: a gap across the whole contact, the ball drops onto its edges;"
+        " pit (races): a round pit, the race beside it still carries the ball (pit.py)",
+    )
     depth_um: float | None = Field(
         None,
         ge=0,
@@ -117,6 +130,16 @@ class LocalDefect(Fault):
             raise ValueError("a local defect on a ball needs ball_index")
         if self.spin_axis is not None and self.rolling_surface != Surface.BALL:
             raise ValueError(f"spin_axis is only for surface: ball (got {self.surface})")
+        if self.shape == "pit" and self.rolling_surface == Surface.BALL:
+            raise ValueError(
+                "shape: pit is for a race (outer_race or inner_race); a ball's defect is a"
+                " slot whose chord follows the defect's place in the contact (spin_axis)"
+            )
+        if self.shape == "pit" and self.depth_um is not None:
+            raise ValueError(
+                "depth_um: a ball sinks a few um into a pit narrower than its contact"
+                " (pit.pit_sink_m), never to the bottom; leave depth_um out for shape: pit"
+            )
         if (
             self.depth_um is not None
             and self.depth_um > 0
@@ -144,6 +167,8 @@ class LocalDefect(Fault):
         radius = g.surface_radius_m(surface)
         w = self.width_mm * 1e-3
         circumference = 2 * math.pi * radius
+        if self.shape == "pit":
+            return self._pit_errors(index, ctx, radius)
         if w >= circumference:
             return [
                 (
@@ -174,6 +199,26 @@ class LocalDefect(Fault):
                 )
             )
         return errors
+
+    def _pit_errors(self, index: int, ctx: CheckContext, radius: float) -> list:
+        """A pit must be narrower than the ball (its rims then stay out of reach: the
+        sink is a few um, ``pit.py``) and not overlap another gap."""
+        g = ctx.geometry
+        if self.width_mm * 1e-3 >= g.ball_diameter_m:
+            return [
+                (
+                    "width_mm",
+                    f"a {self.width_mm:g} mm pit is as wide as the"
+                    f" {g.ball_diameter_m * 1e3:.4g} mm ball or wider: the ball would fall in;"
+                    " shape: pit is for pits narrower than the ball",
+                )
+            ]
+        half = 0.5 * self.width_mm * 1e-3 / radius
+        centre = math.radians(self.position_deg)
+        return [
+            ("position_deg", f"this pit overlaps the gap of faults.{j} on the {self.surface_name}")
+            for j in ctx.claim_arc((self.rolling_surface, self.ball_index), index, centre, half)
+        ]
 
     def _unbridgeable(self, g: BearingGeometry, radius: float) -> str:
         limit = (
@@ -206,6 +251,9 @@ class LocalDefect(Fault):
         radius = g.surface_radius_m(surface)
         re = self.edge_radius_mm * 1e-3
         centre = math.radians(self.position_deg)
+        if self.shape == "pit":
+            arrays.add_pit(surface, centre, 0.5 * self.width_mm * 1e-3)
+            return
         elements, half = surfaces.edge_elements(
             radius,
             centre,

@@ -11,6 +11,9 @@
 * Ball-cage: each pocket is a circle of radial play ``clearance_m`` about its centre on
   the pitch circle; contact is Hertzian (sphere on flat) with the same damping law. The
   cage is ball-guided.
+* Round pits in a race (local defects of ``shape: pit``): the race contact's Hertz force
+  times ``1 - F``, ``F`` the share of its load the pit's area carried, read from a table
+  at the contact ellipse's size (``pit.py``).
 * Edge elements (local defects): small circles attached to a race (they touch balls) or to
   a ball (they touch both races), Hertzian with the circle's curvature.
 
@@ -58,6 +61,9 @@ from ..layout import (
     RACE_FT,
     RACE_FX,
     RACE_FY,
+    RACE_PIT_OFFSET,
+    RACE_PIT_RADIUS,
+    RACE_PIT_SUPPORT,
     RACE_SLIP,
     RACE_SLOPE_BALL,
     RACE_SLOPE_RACE,
@@ -80,6 +86,28 @@ def hertz_hunt_crossley(k_hertz, delta, delta_rate, chi):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def pit_support(table, a_per_root, b_over_a, delta, s, r):
+    """``1 - F``: the share of a race contact's Hertz load left when a round pit of radius
+    ``r`` lies with its centre ``s`` (m) from the contact's centre along the race, at the
+    approach ``delta`` (the ellipse ``a = A sqrt(delta)``, ``b = (b/a) a``); bilinear in
+    ``pit.removed_share_table``. Exactly 1 where ``r = 0``."""
+    a = a_per_root * np.sqrt(max(delta, 0.0))
+    b = b_over_a * a
+    n_s = table.shape[0] - 1
+    n_r = table.shape[1] - 1
+    fs = min(s / max(r + b, 1e-300), 1.0) * n_s
+    i = min(int(fs), n_s - 1)
+    fs -= i
+    fr = r / max(r + a, 1e-300) * n_r
+    k = min(int(fr), n_r - 1)
+    fr -= k
+    share = (1.0 - fr) * ((1.0 - fs) * table[i, k] + fs * table[i + 1, k]) + fr * (
+        (1.0 - fs) * table[i, k + 1] + fs * table[i + 1, k + 1]
+    )
+    return 1.0 - share
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def traction(mu_max, s0, min_speed, slip, u_sum, normal):
     """Tangential force on the ball (along +t) opposing the slip, and the slip ratio."""
     ue = max(0.5 * abs(u_sum), min_speed)
@@ -88,10 +116,11 @@ def traction(mu_max, s0, min_speed, slip, u_sum, normal):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def race_contacts(races, y, work, nd, race):
+def race_contacts(races, pits, y, work, nd, race):
     """Hertz, damping and traction of every ball on ``race`` (``Surface.OUTER_RACE`` or
     ``Surface.INNER_RACE``), into the race's work rows, branch-free over all the work
-    lanes so that the loop vectorises.
+    lanes so that the loop vectorises (with a pit in the race, ``pits.on[race]``, the
+    pit's share is read from its table at every lane: a gather, not vectorised).
 
     ``n`` points from the ring centre to the ball; ``sign`` is ``+1`` for the outer race
     (it pushes the ball along ``-n``) and ``-1`` for the inner race (along ``+n``)."""
@@ -120,6 +149,13 @@ def race_contacts(races, y, work, nd, race):
     fx = work[rows + RACE_FX]
     fy = work[rows + RACE_FY]
     ftan = work[rows + RACE_FT]
+    pits_here = pits.on[race] != 0
+    pit_table = pits.table[race]
+    a_per_root = pits.a_per_root_m[race]
+    b_over_a = pits.b_over_a[race]
+    pit_offset = work[rows + RACE_PIT_OFFSET]
+    pit_radius = work[rows + RACE_PIT_RADIUS]
+    pit_left = work[rows + RACE_PIT_SUPPORT]
     for j in range(work.shape[1]):
         dx = bx[j] - rx
         dy = by[j] - ry
@@ -137,7 +173,14 @@ def race_contacts(races, y, work, nd, race):
             - sign * slope_race[j] * (w_contact - rw)
             + slope_ball[j] * (w_contact - bw[j])
         )
-        q = hertz_hunt_crossley(k_hertz * factor[j], delta, delta_rate, chi)
+        k_contact = k_hertz * factor[j]
+        if pits_here:
+            left = pit_support(
+                pit_table, a_per_root, b_over_a, delta, r_race * abs(pit_offset[j]), pit_radius[j]
+            )
+            pit_left[j] = left
+            k_contact *= left
+        q = hertz_hunt_crossley(k_contact, delta, delta_rate, chi)
         u_ball = sign * rb * bw[j]
         u_race = r_race * rw - vt
         ft, s = traction(mu, s0, v_min, u_ball - u_race, u_ball + u_race, q)

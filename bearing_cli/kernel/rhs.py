@@ -57,6 +57,7 @@ from ..layout import (
     POCKET_SIN,
     POCKET_TORQUE,
     RACE_FACTOR,
+    RACE_PIT_SUPPORT,
     RACE_FT,
     RACE_FX,
     RACE_FY,
@@ -80,6 +81,8 @@ def new_workspace(n_balls: int) -> np.ndarray:
     work = np.zeros((N_WORK_ROWS, work_lanes(n_balls)))
     work[OUTER_ROWS + RACE_FACTOR] = 1.0
     work[INNER_ROWS + RACE_FACTOR] = 1.0
+    work[OUTER_ROWS + RACE_PIT_SUPPORT] = 1.0
+    work[INNER_ROWS + RACE_PIT_SUPPORT] = 1.0
     work[BALL_X, n_balls:] = 1.0  # padding lanes: a ball 1 m off centre (finite forces)
     work[POCKET_COS, n_balls:] = 1.0
     return work
@@ -248,9 +251,9 @@ def rhs(t, y, p, dydt, work, outer_only=False):
     _supports_and_loads(p, y, acc, nd, outer_only)
     _ball_lanes(p, y, work, nd, outer_only)
     _surface_terms(p, y, work, outer_only)
-    race_contacts(p.races, y, work, nd, Surface.OUTER_RACE)
+    race_contacts(p.races, p.faults.pits, y, work, nd, Surface.OUTER_RACE)
     if not outer_only:
-        race_contacts(p.races, y, work, nd, Surface.INNER_RACE)
+        race_contacts(p.races, p.faults.pits, y, work, nd, Surface.INNER_RACE)
         pocket_contacts(p.pockets, y, work, nd)
     if p.faults.edges.body.shape[0] > 0:
         edge_contacts(p, y, work, acc, nd, outer_only)

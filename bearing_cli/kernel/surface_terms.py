@@ -4,7 +4,7 @@ lies, and what the faults put there.
 For every ball and race: the contact angle in the fixed frame and its position in the
 race's and the ball's profile tables; the radius deviation there and its slopes (cubic
 Hermite interpolation of a periodic table), the depth of a local gap the contact lies in,
-and the factor of a stiffness window. Surfaces are numbered by ``layout.Surface`` (ball
+the factor of a stiffness window, and the offset and radius of a pit it overlaps. Surfaces are numbered by ``layout.Surface`` (ball
 ``j`` at ``Surface.BALL + j``); angles of a surface are measured in its body's frame. The
 tables and windows are the ``faults`` group of ``parameters.KernelParams``.
 """
@@ -31,6 +31,8 @@ from ..layout import (
     RACE_ANGLE,
     RACE_DEV,
     RACE_FACTOR,
+    RACE_PIT_OFFSET,
+    RACE_PIT_RADIUS,
     RACE_SLOPE_BALL,
     RACE_SLOPE_RACE,
     RACE_U_RACE,
@@ -73,6 +75,13 @@ def in_window(theta, center, half_width):
     d = theta - center + np.pi
     d = d - TWO_PI * np.floor(d * (1.0 / TWO_PI)) - np.pi
     return -half_width <= d <= half_width
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def window_offset(theta, center):
+    """``theta - center`` wrapped to [-pi, pi)."""
+    d = theta - center + np.pi
+    return d - TWO_PI * np.floor(d * (1.0 / TWO_PI)) - np.pi
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -189,11 +198,26 @@ def race_surface_terms(faults, y, work, z, race):
                 d_ball, s_ball = hermite(profiles, ball, u_ball)
                 dev[j] += d_ball
                 slope_ball[j] = s_ball
+    # a round pit under a contact: its offset (rad) and radius, for the contact's law
+    # (contacts.pit_support); the radius row is 0 where no pit lies under the contact
+    pits_here = faults.pits.on[race] != 0
+    if pits_here:
+        pit_offset = work[rows + RACE_PIT_OFFSET]
+        pit_radius = work[rows + RACE_PIT_RADIUS]
+        for j in range(z):
+            pit_radius[j] = 0.0
     # gaps remove material: the contact deflection drops by their depth
     for g in range(gaps.surface.shape[0]):
         surface = gaps.surface[g]
         centre, depth = gaps.center_rad[g], gaps.depth_m[g]
-        if surface == race and gaps.schedule[g] < 0:
+        if surface == race and gaps.pit_radius_m[g] > 0.0:
+            half = gaps.half_width_rad[g]
+            for j in range(z):
+                d = window_offset(angle[j] - rphi, centre)
+                if -half <= d <= half:
+                    pit_offset[j] = d
+                    pit_radius[j] = gaps.pit_radius_m[g]
+        elif surface == race and gaps.schedule[g] < 0:
             # a fixed window on the race: every ball, branch-free (x - 0.0 is x, bit for
             # bit), so that the loop vectorises
             half = gaps.half_width_rad[g]
