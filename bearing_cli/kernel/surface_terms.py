@@ -4,9 +4,10 @@ lies, and what the faults put there.
 For every ball and race: the contact angle in the fixed frame and its position in the
 race's and the ball's profile tables; the radius deviation there and its slopes (cubic
 Hermite interpolation of a periodic table), the depth of a local gap the contact lies in,
-the factor of a stiffness window, and the offset and radius of a pit it overlaps. Surfaces are numbered by ``layout.Surface`` (ball
-``j`` at ``Surface.BALL + j``); angles of a surface are measured in its body's frame. The
-tables and windows are the ``faults`` group of ``parameters.KernelParams``.
+the factor of a stiffness window, and the offset and radius of a pit it overlaps. Surfaces
+are numbered by ``layout.Surface`` (ball ``j`` at ``Surface.BALL + j``); angles of a
+surface are measured in its body's frame. The tables and windows are the ``faults`` group
+of ``parameters.KernelParams``.
 """
 
 from __future__ import annotations
