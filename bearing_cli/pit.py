@@ -91,9 +91,7 @@ def removed_share(s_m, r_m, a_m, b_m) -> np.ndarray:
 
 
 @lru_cache(maxsize=16)
-def removed_share_table(
-    b_over_a: float, points: tuple[int, int] = TABLE_POINTS
-) -> np.ndarray:
+def removed_share_table(b_over_a: float, points: tuple[int, int] = TABLE_POINTS) -> np.ndarray:
     """``F`` on the grid ``T[i, k]``: ``|s| / (r + b) = i / (n_s - 1)``, ``r / (r + a) =
     k / (n_r - 1)`` (a contact of unit ``a``, ``b = b_over_a``). Column ``k = 0`` (no pit)
     is exactly 0; column ``k = n_r - 1`` is the point contact (``a = 0``): 1 inside the
