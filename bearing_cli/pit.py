@@ -63,7 +63,7 @@ from .layout import Surface
 # which removes the square-root ends): F to better than 1e-5 (tests/test_pit.py)
 QUADRATURE_POINTS = 400
 # The kernel's table: points in s / (r + b) and in r / (r + a) (both 0 to 1); bilinear, it
-# reads F within 0.003 where r / (r + a) < 0.7 (a pit narrower than 2.3 contact widths,
+# reads F within 0.005 where r / (r + a) < 0.7 (a pit narrower than 2.3 contact widths,
 # every loaded ball of the training ranges) and 0.03 at the rim of a pit several times
 # wider than the contact (tests/test_pit.py)
 TABLE_POINTS = (129, 65)

@@ -414,8 +414,8 @@ MUTANTS: tuple[Mutant, ...] = (
     Mutant(
         "faults.position_offset",
         FAULTS,
-        "        centre = math.radians(self.position_deg)\n        elements",
-        "        centre = math.radians(self.position_deg + 1.0)\n        elements",
+        '        centre = math.radians(self.position_deg)\n        if self.shape == "pit":',
+        '        centre = math.radians(self.position_deg + 1.0)\n        if self.shape == "pit":',
         ("tests/test_faults.py::test_gap_and_edge_arrays",),
     ),
     Mutant(
@@ -647,6 +647,27 @@ MUTANTS: tuple[Mutant, ...] = (
         "return math.acos(1.0 - max(g.clearance_m, 0.0) / (2.0 * a0))",
         "return 0.0",
         ("tests/test_preload.py",),
+    ),
+    Mutant(
+        "pit.kernel_ignores_the_pit",
+        "bearing_cli/kernel/contacts.py",
+        "            k_contact *= left",
+        "            k_contact *= 1.0",
+        ("tests/test_pit.py",),
+    ),
+    Mutant(
+        "pit.strip_without_the_pressure_beyond_its_chord",
+        "bearing_cli/pit.py",
+        "strip = c * np.sqrt(np.maximum(big_r**2 - c**2, 0.0)) + big_r**2 * np.arcsin(",
+        "strip = 0.0 * c * np.sqrt(np.maximum(big_r**2 - c**2, 0.0)) + big_r**2 * np.arcsin(",
+        ("tests/test_pit.py",),
+    ),
+    Mutant(
+        "pit.diameter_taken_for_the_radius",
+        "bearing_cli/faults/local_defect.py",
+        "arrays.add_pit(surface, centre, 0.5 * self.width_mm * 1e-3)",
+        "arrays.add_pit(surface, centre, self.width_mm * 1e-3)",
+        ("tests/test_pit.py",),
     ),
     Mutant(
         "dataset.seeds_ignore_the_repeat",

@@ -96,11 +96,13 @@ def bearing(*args: object, capture: bool = False) -> str:
 
 def merged(base: dict, over: dict) -> dict:
     """``base`` with ``over`` merged in: mappings key by key, except a range (a mapping
-    with ``dist``), which replaces, as does any other value."""
+    with ``dist``), which replaces, as does any other value; ``null`` removes the key."""
     out = dict(base)
     for key, value in over.items():
         old = out.get(key)
-        if isinstance(value, dict) and isinstance(old, dict) and "dist" not in value:
+        if value is None:
+            out.pop(key, None)
+        elif isinstance(value, dict) and isinstance(old, dict) and "dist" not in value:
             out[key] = merged(old, value)
         else:
             out[key] = copy.deepcopy(value)

@@ -85,30 +85,29 @@ each_mode:
   damping_ratio: 2.0
   gain: 2.0
 
-# Per class: the fault and its ranges. EDM faults of the CWRU rig are round pits 0.18-0.71 mm
-# across (0.007-0.028 in); the range goes from 0.1 to 0.8 mm. Since evaluation 11 the race
-# faults are pits (`shape: pit`, bearing_cli/pit.py): narrower than the ball's contact
-# ellipse across the track (1.15 mm at 150 N on the outer race), so the race beside the pit
-# keeps carrying the ball, which sinks by a few um; a slot across the whole contact (the
-# design before) let it drop 2-3 times as far onto the pit's edges. Their depth (0.28 mm and
-# more) is never reached, so it is left out. The ball's defect keeps the planar gap whose
-# chord follows its place in the contact (spin_axis), with its edge radius randomised: what
-# its edges look like sets its impacts.
+# Per class: the fault and its ranges. EDM faults of the CWRU rig are 0.18-0.71 mm wide
+# (0.007-0.028 in); the range goes from 0.1 to 0.8 mm. Their depth (0.28 mm and more) is far
+# beyond the drop of a ball into a gap this narrow (a few um), so the ball never touches the
+# bottom and depth changes nothing: it is left out (a bottomless gap). What the edges look
+# like (a machined slot has sharp but not ideal edges) sets the impact: the edge radius is
+# randomised instead.
 classes:
   normal:
     faults: []
     params: {}
   inner:
     faults: [{kind: local_defect, surface: inner_race, position_deg: 0, width_mm: 0.3,
-              shape: pit}]
+              edge_radius_mm: 0.02}]
     params:
-      faults.0.width_mm: {dist: loguniform, low: 0.1, high: 0.8}   # the pit's diameter
+      faults.0.width_mm: {dist: loguniform, low: 0.1, high: 0.8}
+      faults.0.edge_radius_mm: {dist: loguniform, low: 0.005, high: 0.05}
       faults.0.position_deg: {dist: uniform, low: 0, high: 360}    # where it starts
   outer:
     faults: [{kind: local_defect, surface: outer_race, position_deg: 270, width_mm: 0.3,
-              shape: pit}]
+              edge_radius_mm: 0.02}]
     params:
-      faults.0.width_mm: {dist: loguniform, low: 0.1, high: 0.8}   # the pit's diameter
+      faults.0.width_mm: {dist: loguniform, low: 0.1, high: 0.8}
+      faults.0.edge_radius_mm: {dist: loguniform, low: 0.005, high: 0.05}
       # Anywhere on the race (CWRU seeds outer faults at 3, 6 and 12 o'clock), most often
       # where the balls carry load: centred on the load direction (270 deg, 6 o'clock) with
       # a 70 deg spread, truncated to the whole race. A defect in the unloaded half meets no
