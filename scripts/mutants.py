@@ -651,8 +651,8 @@ MUTANTS: tuple[Mutant, ...] = (
     Mutant(
         "pit.kernel_ignores_the_pit",
         "bearing_cli/kernel/contacts.py",
-        "            k_contact *= left",
-        "            k_contact *= 1.0",
+        "k_contact = k_hertz * factor[j] * pit_left[j]",
+        "k_contact = k_hertz * factor[j]",
         ("tests/test_pit.py",),
     ),
     Mutant(

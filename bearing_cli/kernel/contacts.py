@@ -116,11 +116,24 @@ def traction(mu_max, s0, min_speed, slip, u_sum, normal):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def race_approach(bx, by, rx, ry, sign, r_race, rb, dev):
+    """A ball's offset ``(dx, dy)`` from the ring centre, its distance ``d`` and the
+    approach ``delta`` of its contact with the race (``sign`` as in ``race_contacts``,
+    ``dev`` the surface terms' change of the deflection)."""
+    dx = bx - rx
+    dy = by - ry
+    d = np.sqrt(dx * dx + dy * dy)
+    return dx, dy, d, sign * (d - r_race) + rb + dev
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def race_contacts(races, pits, y, work, nd, race):
     """Hertz, damping and traction of every ball on ``race`` (``Surface.OUTER_RACE`` or
     ``Surface.INNER_RACE``), into the race's work rows, branch-free over all the work
-    lanes so that the loop vectorises (with a pit in the race, ``pits.on[race]``, the
-    pit's share is read from its table at every lane: a gather, not vectorised).
+    lanes so that the loop vectorises. With a pit in the race (``pits.on[race]``) a first,
+    scalar pass reads the share of the load left to each contact over a pit from its table
+    (``pit_support``), so that the vectorised pass has no table lookup and no branch; the
+    share is 1 elsewhere, and ``x * 1.0`` is ``x`` bit for bit.
 
     ``n`` points from the ring centre to the ball; ``sign`` is ``+1`` for the outer race
     (it pushes the ball along ``-n``) and ``-1`` for the inner race (along ``+n``)."""
@@ -149,17 +162,25 @@ def race_contacts(races, pits, y, work, nd, race):
     fx = work[rows + RACE_FX]
     fy = work[rows + RACE_FY]
     ftan = work[rows + RACE_FT]
-    pits_here = pits.on[race] != 0
-    pit_table = pits.table[race]
-    a_per_root = pits.a_per_root_m[race]
-    b_over_a = pits.b_over_a[race]
-    pit_offset = work[rows + RACE_PIT_OFFSET]
-    pit_radius = work[rows + RACE_PIT_RADIUS]
     pit_left = work[rows + RACE_PIT_SUPPORT]
+    if pits.on[race] != 0:
+        pit_offset = work[rows + RACE_PIT_OFFSET]
+        pit_radius = work[rows + RACE_PIT_RADIUS]
+        for j in range(work.shape[1]):
+            if pit_radius[j] > 0.0:
+                _, _, _, delta = race_approach(bx[j], by[j], rx, ry, sign, r_race, rb, dev[j])
+                pit_left[j] = pit_support(
+                    pits.table[race],
+                    pits.a_per_root_m[race],
+                    pits.b_over_a[race],
+                    delta,
+                    r_race * abs(pit_offset[j]),
+                    pit_radius[j],
+                )
+            else:
+                pit_left[j] = 1.0
     for j in range(work.shape[1]):
-        dx = bx[j] - rx
-        dy = by[j] - ry
-        d = np.sqrt(dx * dx + dy * dy)
+        dx, dy, d, delta = race_approach(bx[j], by[j], rx, ry, sign, r_race, rb, dev[j])
         inv_d = 1.0 / d
         nx = dx * inv_d
         ny = dy * inv_d
@@ -167,19 +188,12 @@ def race_contacts(races, pits, y, work, nd, race):
         rvy = bvy[j] - rvy0
         vt = nx * rvy - ny * rvx  # ball velocity along t = (-n_y, n_x)
         w_contact = vt * inv_d  # angular rate of the contact point about the ring centre
-        delta = sign * (d - r_race) + rb + dev[j]
         delta_rate = (
             sign * (rvx * nx + rvy * ny)
             - sign * slope_race[j] * (w_contact - rw)
             + slope_ball[j] * (w_contact - bw[j])
         )
-        k_contact = k_hertz * factor[j]
-        if pits_here:
-            left = pit_support(
-                pit_table, a_per_root, b_over_a, delta, r_race * abs(pit_offset[j]), pit_radius[j]
-            )
-            pit_left[j] = left
-            k_contact *= left
+        k_contact = k_hertz * factor[j] * pit_left[j]
         q = hertz_hunt_crossley(k_contact, delta, delta_rate, chi)
         u_ball = sign * rb * bw[j]
         u_race = r_race * rw - vt
