@@ -215,8 +215,8 @@ MUTANTS: tuple[Mutant, ...] = (
     Mutant(
         "kernel.surface_deviation_sign",
         KC,
-        "delta = sign * (d - r_race) + rb + dev[j]",
-        "delta = sign * (d - r_race) + rb - dev[j]",
+        "return dx, dy, d, sign * (d - r_race) + rb + dev",
+        "return dx, dy, d, sign * (d - r_race) + rb - dev",
         ("tests/test_faults.py::test_gap_floor_sits_at_the_configured_depth",),
     ),
     # --- kernel: the local defects' surface terms and edge elements ------------------
