@@ -1,25 +1,25 @@
 # The CWRU rig, calibrated by `bearing calibrate` on a healthy record only:
 #   source 97.mat (normal_0_97.mat), sha256 16bf48babcf1c7ac224bc1a81cd9eafdb27e42d5cf559761907e067e8eeadf3c, 1796 rpm, 48000 Hz
 #   priors configs/sim2real/cwru_rig_priors.yaml
-#   fit residual (model vs record broadband PSD, 14 modes): 2.69 dB RMS
-#   direct term corner: 3063 Hz; ambient PSD 6.34e-06 (m/s^2)^2/Hz; electronic white 9.62e-09 (m/s^2)^2/Hz
-#   mode    561.6 Hz  zeta 0.0512  gain 2.447
-#   mode    950.6 Hz  zeta 0.0030  gain 0.189
-#   mode   1538.3 Hz  zeta 0.0030  gain 0.010
-#   mode   1940.5 Hz  zeta 0.0091  gain 0.355
-#   mode   2637.1 Hz  zeta 0.0688  gain 1.706
-#   mode   3194.8 Hz  zeta 0.0283  gain 1.371
-#   mode   3774.8 Hz  zeta 0.0316  gain 0.847
-#   mode   5035.3 Hz  zeta 0.0066  gain 0.336
-#   mode   6894.5 Hz  zeta 0.0030  gain 0.113
-#   mode   7740.5 Hz  zeta 0.0060  gain 0.179
-#   mode   9102.3 Hz  zeta 0.0030  gain 0.107
-#   mode  11341.7 Hz  zeta 0.0744  gain 0.049
-#   mode  12937.6 Hz  zeta 0.0518  gain 0.110
-#   mode  20359.7 Hz  zeta 0.1500  gain 0.255
+#   fit residual (model vs record broadband PSD, 14 modes): 2.75 dB RMS
+#   direct term corner: 3036 Hz; ambient PSD 6.53e-06 (m/s^2)^2/Hz; electronic white 9.62e-09 (m/s^2)^2/Hz
+#   mode    561.5 Hz  zeta 0.0495  gain 2.402
+#   mode    921.0 Hz  zeta 0.0030  gain 0.208
+#   mode   1576.8 Hz  zeta 0.0030  gain 0.099
+#   mode   1940.3 Hz  zeta 0.0091  gain 0.352
+#   mode   2635.7 Hz  zeta 0.0690  gain 1.690
+#   mode   3195.3 Hz  zeta 0.0285  gain 1.348
+#   mode   3777.2 Hz  zeta 0.0316  gain 0.845
+#   mode   5036.5 Hz  zeta 0.0066  gain 0.333
+#   mode   7058.7 Hz  zeta 0.0030  gain 0.072
+#   mode   7739.7 Hz  zeta 0.0066  gain 0.164
+#   mode   9102.1 Hz  zeta 0.0030  gain 0.101
+#   mode  11307.1 Hz  zeta 0.0735  gain 0.049
+#   mode  12931.5 Hz  zeta 0.0524  gain 0.109
+#   mode  20359.7 Hz  zeta 0.1500  gain 0.252
 #   strongest tones (m/s^2 RMS): 4144 Hz 0.418, 4264 Hz 0.294, 8409 Hz 0.151, 4384 Hz 0.139, 360 Hz 0.119, 1437 Hz 0.111
-#   RMS: record 0.7128 m/s^2, simulated healthy rig 0.6797 m/s^2; kurtosis 2.764 / 2.779
-#   12 kHz residual (simulated healthy rig vs record, broadband PSD 150 Hz - 5 kHz): 2.82 dB RMS
+#   RMS: record 0.7128 m/s^2, simulated healthy rig 0.6806 m/s^2; kurtosis 2.764 / 2.790
+#   12 kHz residual (simulated healthy rig vs record, broadband PSD 150 Hz - 5 kHz): 2.94 dB RMS
 # Fault records were never used. See docs/sim2real.md.
 name: cwru rig (calibrated)
 bearing: 6205-2RS
@@ -54,52 +54,52 @@ sensor:
   path:
     gain: 1.0
     direct_gain: 1.0
-    direct_cutoff_hz: 3062.7
+    direct_cutoff_hz: 3035.7
     modes:
-    - frequency_hz: 561.65
-      damping_ratio: 0.051204
-      gain: 2.4469
-    - frequency_hz: 950.62
-      damping_ratio: 0.0030147
-      gain: 0.18863
-    - frequency_hz: 1538.3
-      damping_ratio: 0.0030009
-      gain: 0.0095429
-    - frequency_hz: 1940.5
-      damping_ratio: 0.0090878
-      gain: 0.35466
-    - frequency_hz: 2637.1
-      damping_ratio: 0.068815
-      gain: 1.7063
-    - frequency_hz: 3194.8
-      damping_ratio: 0.028275
-      gain: 1.3708
-    - frequency_hz: 3774.8
-      damping_ratio: 0.031586
-      gain: 0.84676
-    - frequency_hz: 5035.3
-      damping_ratio: 0.0066338
-      gain: 0.33581
-    - frequency_hz: 6894.5
-      damping_ratio: 0.0030087
-      gain: 0.11263
-    - frequency_hz: 7740.5
-      damping_ratio: 0.0060491
-      gain: 0.17899
-    - frequency_hz: 9102.3
-      damping_ratio: 0.0030009
-      gain: 0.10719
-    - frequency_hz: 11342.0
-      damping_ratio: 0.074421
-      gain: 0.04905
-    - frequency_hz: 12938.0
-      damping_ratio: 0.051813
-      gain: 0.11011
+    - frequency_hz: 561.47
+      damping_ratio: 0.049456
+      gain: 2.4017
+    - frequency_hz: 920.99
+      damping_ratio: 0.0030001
+      gain: 0.20801
+    - frequency_hz: 1576.8
+      damping_ratio: 0.0030015
+      gain: 0.098663
+    - frequency_hz: 1940.3
+      damping_ratio: 0.0090856
+      gain: 0.35236
+    - frequency_hz: 2635.7
+      damping_ratio: 0.068962
+      gain: 1.6905
+    - frequency_hz: 3195.3
+      damping_ratio: 0.028458
+      gain: 1.3485
+    - frequency_hz: 3777.2
+      damping_ratio: 0.031618
+      gain: 0.84529
+    - frequency_hz: 5036.5
+      damping_ratio: 0.0065585
+      gain: 0.33288
+    - frequency_hz: 7058.7
+      damping_ratio: 0.003
+      gain: 0.072268
+    - frequency_hz: 7739.7
+      damping_ratio: 0.0065573
+      gain: 0.16435
+    - frequency_hz: 9102.1
+      damping_ratio: 0.003
+      gain: 0.10148
+    - frequency_hz: 11307.0
+      damping_ratio: 0.073532
+      gain: 0.049426
+    - frequency_hz: 12931.0
+      damping_ratio: 0.052383
+      gain: 0.10859
     - frequency_hz: 20360.0
       damping_ratio: 0.15
-      gain: 0.25538
+      gain: 0.25165
   noise_floor:
-    ambient_psd_m2_s4_per_hz: 6.3431e-06
+    ambient_psd_m2_s4_per_hz: 6.5298e-06
     white_psd_m2_s4_per_hz: 9.617e-09
     pink_psd_at_1khz_m2_s4_per_hz: 0.0
     pink_low_hz: 1.0
