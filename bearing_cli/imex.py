@@ -74,7 +74,6 @@ from .integrator import (
     STEP_COLLAPSE,
     TOO_MANY_STEPS,
     StepStats,
-    error_norm,
     raise_peaks,
 )
 from .kernel import rhs
@@ -238,11 +237,16 @@ def _stage(s, h, st, implicit, g, solve, nd, z):
         for m in range(1, s):
             acc += A_E[s, m] * st[FIRST_STAGE + m - 1, i]
         y_stage[i] = y[i] + h * acc
+    # the balls' velocities as views indexed by the ball alone (no negative-index checks)
     v0 = nd + FIRST_BALL_DOF
+    vx, vy, w = y[v0 : v0 + z], y[v0 + z : v0 + 2 * z], y[v0 + 2 * z : v0 + 3 * z]
+    sx = y_stage[v0 : v0 + z]
+    sy = y_stage[v0 + z : v0 + 2 * z]
+    sw = y_stage[v0 + 2 * z : v0 + 3 * z]
     for j in range(z):
-        d0 = y_stage[v0 + j] - y[v0 + j]
-        d1 = y_stage[v0 + z + j] - y[v0 + z + j]
-        d2 = y_stage[v0 + 2 * z + j] - y[v0 + 2 * z + j]
+        d0 = sx[j] - vx[j]
+        d1 = sy[j] - vy[j]
+        d2 = sw[j] - w[j]
         for m in range(1, s):  # the first stage's implicit part is zero
             d0 += h * A_DIFF[s, m] * implicit[m, 0, j]
             d1 += h * A_DIFF[s, m] * implicit[m, 1, j]
@@ -250,11 +254,28 @@ def _stage(s, h, st, implicit, g, solve, nd, z):
         e0 = solve[j, 0, 0] * d0 + solve[j, 0, 1] * d1 + solve[j, 0, 2] * d2
         e1 = solve[j, 1, 0] * d0 + solve[j, 1, 1] * d1 + solve[j, 1, 2] * d2
         e2 = solve[j, 2, 0] * d0 + solve[j, 2, 1] * d1 + solve[j, 2, 2] * d2
-        y_stage[v0 + j] = y[v0 + j] + e0
-        y_stage[v0 + z + j] = y[v0 + z + j] + e1
-        y_stage[v0 + 2 * z + j] = y[v0 + 2 * z + j] + e2
+        sx[j] = vx[j] + e0
+        sy[j] = vy[j] + e1
+        sw[j] = w[j] + e2
         for r in range(N_BODY_DOF):
             implicit[s, r, j] = -(g[j, r, 0] * e0 + g[j, r, 1] * e1 + g[j, r, 2] * e2)
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def _stage_unrolled(s, h, st, implicit, g, solve, nd, z):
+    """``_stage`` with a literal ``s`` in each branch: the sums over the earlier stages
+    then have a known length, LLVM unrolls them and vectorises the loop over the state
+    (with ``s`` a variable that loop ran scalar, a third of the step's own instructions)."""
+    if s == 1:
+        _stage(1, h, st, implicit, g, solve, nd, z)
+    elif s == 2:
+        _stage(2, h, st, implicit, g, solve, nd, z)
+    elif s == 3:
+        _stage(3, h, st, implicit, g, solve, nd, z)
+    elif s == 4:
+        _stage(4, h, st, implicit, g, solve, nd, z)
+    else:
+        _stage(5, h, st, implicit, g, solve, nd, z)
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -269,6 +290,23 @@ def _combine(h, st):
             de += E[m] * st[FIRST_STAGE + m - 1, i]
         y_new[i] = y[i] + h * dy
         err[i] = h * de
+
+
+# error_model="numpy": no zero-divisor test per division, which kept the loop scalar (the
+# scales are positive: atol > 0)
+@njit(cache=True, error_model="numpy", _nrt=False)
+def _error_norm(st, atol, rtol):
+    """``integrator.error_norm(y, y_new, err, atol, rtol)`` of the rows of ``st``, bit for
+    bit, in two loops: the scaled errors (vectorised; they overwrite ``st[ERR]``), then
+    their squares summed in order, the one part that has to stay sequential."""
+    y, y_new, err = st[Y], st[Y_NEW], st[ERR]
+    n = y.shape[0]
+    for i in range(n):
+        err[i] /= atol[i] + rtol[i] * max(abs(y[i]), abs(y_new[i]))
+    total = 0.0
+    for i in range(n):
+        total += err[i] * err[i]
+    return np.sqrt(total / n)
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -299,7 +337,7 @@ def integrate(state, t0, t_end, params, options, recording, workspace):
     z = params.bodies.n_balls
     nd = params.bodies.mass.shape[0]
     n = state.shape[0]
-    y, y_stage, y_new, err, f0, f1 = st[Y], st[Y_STAGE], st[Y_NEW], st[ERR], st[F0], st[F1]
+    y, y_stage, y_new, f0, f1 = st[Y], st[Y_STAGE], st[Y_NEW], st[F0], st[F1]
     for i in range(n):
         y[i] = state[i]
 
@@ -328,11 +366,11 @@ def integrate(state, t0, t_end, params, options, recording, workspace):
             h = t_end - t
         factor_stages(g, h * GAMMA, solve)
         for s in range(1, N_STAGES):
-            _stage(s, h, st, implicit, g, solve, nd, z)
+            _stage_unrolled(s, h, st, implicit, g, solve, nd, z)
             rhs(t + C_NODES[s] * h, y_stage, params, st[FIRST_STAGE + s - 1], contact)
         n_rhs += N_STAGES - 1
         _combine(h, st)
-        en = error_norm(y, y_new, err, atol, rtol)
+        en = _error_norm(st, atol, rtol)
 
         if not np.isfinite(en):
             h *= step_control.MIN_SHRINK

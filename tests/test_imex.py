@@ -138,6 +138,36 @@ def test_embedded_estimate_is_third_order():
     assert errs[0] / errs[1] == pytest.approx(16.0, rel=0.2)
 
 
+def test_unrolled_stages_and_two_loop_error_norm_are_bit_identical():
+    """``integrate`` runs ``_stage_unrolled`` (a literal stage index per branch, so that
+    LLVM vectorises the sums over the state) and ``_error_norm`` (the scaled errors
+    vectorised, their squares summed in order): on random stages of nine balls with blocks
+    like the CWRU rig's (to 1e6 1/s, at its 11.7 us steps) they give the very bits of
+    ``_stage`` with a variable stage index and of ``integrator.error_norm``, so the
+    records stay those of the code before them."""
+    from bearing_cli.integrator import error_norm
+
+    rng = np.random.default_rng(13)
+    z = 9
+    nd = FIRST_BALL_DOF + 3 * z
+    h = 1.17e-5
+    g = rng.uniform(-1e5, 1e6, (z, 3, 3))
+    solve = np.zeros((z, 3, 3))
+    imex.factor_stages(g, h * imex.GAMMA, solve)
+    st = rng.standard_normal((imex.N_STAGE_ROWS, 2 * nd)) * rng.uniform(1e-6, 1e3, 2 * nd)
+    implicit = rng.standard_normal((imex.N_STAGES, 3, z)) * 1e3
+    for s in range(1, imex.N_STAGES):
+        ref, ref_implicit = st.copy(), implicit.copy()
+        imex._stage(s, h, ref, ref_implicit, g, solve, nd, z)
+        imex._stage_unrolled(s, h, st, implicit, g, solve, nd, z)
+        assert np.array_equal(st, ref) and np.array_equal(implicit, ref_implicit)
+    atol = rng.uniform(1e-10, 1e-6, 2 * nd)
+    rtol = np.full(2 * nd, 1e-4)
+    st[imex.ERR] *= 1e-7
+    expected = error_norm(st[imex.Y], st[imex.Y_NEW], st[imex.ERR], atol, rtol)
+    assert imex._error_norm(st, atol, rtol) == expected
+
+
 def test_stiff_transient_decays():
     """``e' = lambda e`` split as the integrator splits it (implicit ``lambda (e - e_n)``,
     the rest explicit) has the stability function of the ESDIRK: ``|R(z)| <= 1`` on the
