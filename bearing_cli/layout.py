@@ -108,10 +108,23 @@ N_WORK_ROWS = BALL_ROWS + 8
 
 
 def work_lanes(n_balls: int) -> int:
-    """Columns of the work array: the balls padded to whole SIMD vectors of 8 doubles, and
-    at least 16 (LLVM runs a vectorised loop only from 16 iterations on). The padding
-    lanes hold a ball far outside the bearing, so they carry no force."""
-    return max(16, -(-n_balls // 8) * 8)
+    """Columns of the work array: the balls padded to whole SIMD vectors of the CPU numba
+    compiles for. With AVX2 the kernel's loops over the balls run 4 doubles a vector and
+    from 4 iterations on (9 balls: 12 lanes, 3 vector iterations; 16 lanes take 1-4 % more
+    instructions, 10 leave 2 iterations scalar: docs/speed.md, session 9). On AVX-512 (8
+    doubles a vector) session 5 found them vectorised only from 16 iterations on, so
+    there the rule stays at least 16 lanes in multiples of 8 (not re-measured since). The
+    padding lanes hold a ball far outside the bearing, so they carry no force: the
+    records do not depend on the padding."""
+    from llvmlite import binding  # here: this module does not import numba otherwise
+    from numba.core import config
+
+    features = config.CPU_FEATURES  # NUMBA_CPU_FEATURES, as numba's own target
+    if features is None:
+        features = binding.get_host_cpu_features().flatten()
+    if "+avx512f" in features.split(","):
+        return max(16, -(-n_balls // 8) * 8)
+    return -(-n_balls // 4) * 4
 
 
 def housing_dof(n_balls: int) -> int:

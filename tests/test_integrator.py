@@ -177,21 +177,23 @@ def test_outer_only_evaluation_gives_the_outer_ring_exactly(faults):
     ids=["9-balls", "18-balls"],
 )
 def test_kernel_balances_the_static_loads_for_any_ball_count(bearing):
-    """The kernel evaluates the balls in SIMD lanes padded to a multiple of 8 (at least
-    16), and the padding must carry no force: whatever the padding lanes hold, the
-    derivative is bit-identical. At the quasi-static start the contact forces balance the
-    radial load along it (the static solver's residual is < 1e-3 N; the rings' net force
-    along the load must stay under 1e-2 N; across it the start carries the traction the
-    static solution leaves out), for 9 balls (16 lanes) and 18 (24 lanes)."""
+    """The kernel evaluates the balls in SIMD lanes padded to whole vectors
+    (``layout.work_lanes``: 12 and 20 lanes with AVX2), and the padding must carry no
+    force: whatever the padding lanes hold, and however many there are (the 16 and 24 of
+    the AVX-512 rule), the derivative is bit-identical. At the quasi-static start the
+    contact forces balance the radial load along it (the static solver's residual is
+    < 1e-3 N; the rings' net force along the load must stay under 1e-2 N; across it the
+    start carries the traction the static solution leaves out), for 9 and 18 balls."""
     from bearing_cli.kernel import new_workspace, rhs
-    from bearing_cli.layout import BALL_X, BALL_Y, POCKET_COS
+    from bearing_cli.layout import BALL_X, BALL_Y, POCKET_COS, work_lanes
 
     model = build_model(make_scenario(bearing=bearing, operating={"radial_load_n": 500.0}))
     lay = model.layout
     z = lay.n_balls
     dydt = np.zeros(lay.n_state)
     work = new_workspace(z)
-    assert work.shape[1] == (16 if z <= 16 else 24)
+    lanes = work_lanes(z)
+    assert work.shape[1] == lanes >= z and lanes % 4 == 0
     rhs(0.0, model.y0, model.params, dydt, work)
     other = new_workspace(z)
     other[BALL_X, z:] = 0.7
@@ -200,6 +202,11 @@ def test_kernel_balances_the_static_loads_for_any_ball_count(bearing):
     moved = np.zeros(lay.n_state)
     rhs(0.0, model.y0, model.params, moved, other)
     assert np.array_equal(dydt, moved)
+    wide = np.repeat(new_workspace(z)[:, -1:], max(16, -(-z // 8) * 8), axis=1)
+    wide[:, :lanes] = new_workspace(z)  # the extra columns: copies of a padding lane
+    padded = np.zeros(lay.n_state)
+    rhs(0.0, model.y0, model.params, padded, wide)
+    assert np.array_equal(dydt, padded)
     for body in (INNER_RING, OUTER_RING):
         i = lay.vel(body, 1)
         assert abs(dydt[i] * model.params.bodies.mass[i - lay.n_dof]) < 1e-2
