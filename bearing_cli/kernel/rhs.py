@@ -2,8 +2,7 @@
 
 ``rhs(t, y, p, dydt, work)`` works in passes over the balls (``p``: the grouped
 ``parameters.KernelParams``; ``work``: ``new_workspace``'s array, whose columns are the
-balls padded to ``layout.work_lanes``, 16 for up to 16 balls: LLVM vectorises a loop only
-from 16 iterations on):
+balls padded to whole SIMD vectors, ``layout.work_lanes``: 12 lanes for 9 balls on AVX2):
 
 1. the supports, gravity and the loads on the rings and the cage;
 2. the balls' state and their pockets' directions copied into rows of ``work``;
