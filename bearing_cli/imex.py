@@ -76,7 +76,7 @@ from .integrator import (
     StepStats,
     raise_peaks,
 )
-from .kernel import rhs
+from .kernel.rhs import params_ref, rhs_ref
 from .layout import FIRST_BALL_DOF, N_BODY_DOF, StateLayout
 
 jit_cache.install()
@@ -310,13 +310,13 @@ def _error_norm(st, atol, rtol):
 
 
 @njit(cache=True, inline="always", _nrt=False)
-def _refresh_after_rejection(g_age, t, y, params, scratch, contact, jac, g):
+def _refresh_after_rejection(g_age, t, y, params, ref, scratch, contact, jac, g):
     """Assemble ``g`` at ``y`` again after a rejected step unless it was assembled there
     (``g_age`` 0); the stages overwrote ``contact``, so the kernel runs at ``y`` first
     (into ``scratch``, a free row). Returns the kernel evaluations it made (0 or 1)."""
     if g_age == 0:
         return 0
-    rhs(t, y, params, scratch, contact)
+    rhs_ref(t, y, ref, scratch, contact)
     ball_relaxation(y, params, contact, jac, g)
     return 1
 
@@ -343,7 +343,8 @@ def integrate(state, t0, t_end, params, options, recording, workspace):
 
     t = t0
     h = min(options.first_step, h_max)
-    rhs(t, y, params, f0, contact)
+    ref = params_ref(params)  # passed to rhs_ref by reference: see params_ref
+    rhs_ref(t, y, ref, f0, contact)
     ball_relaxation(y, params, contact, jac, g)
     g_age = 0  # accepted steps since ``g`` was assembled (at the current ``y`` if 0)
     n_rhs = 1
@@ -367,7 +368,7 @@ def integrate(state, t0, t_end, params, options, recording, workspace):
         factor_stages(g, h * GAMMA, solve)
         for s in range(1, N_STAGES):
             _stage_unrolled(s, h, st, implicit, g, solve, nd, z)
-            rhs(t + C_NODES[s] * h, y_stage, params, st[FIRST_STAGE + s - 1], contact)
+            rhs_ref(t + C_NODES[s] * h, y_stage, ref, st[FIRST_STAGE + s - 1], contact)
         n_rhs += N_STAGES - 1
         _combine(h, st)
         en = _error_norm(st, atol, rtol)
@@ -380,15 +381,15 @@ def integrate(state, t0, t_end, params, options, recording, workspace):
                 status = NON_FINITE
                 t_fail = t
                 break
-            n_rhs += _refresh_after_rejection(g_age, t, y, params, f1, contact, jac, g)
+            n_rhs += _refresh_after_rejection(g_age, t, y, params, ref, f1, contact, jac, g)
             g_age = 0
             continue
 
         if en <= 1.0:
-            rhs(t + h, y_new, params, f1, contact)
+            rhs_ref(t + h, y_new, ref, f1, contact)
             n_rhs += 1
             next_rec, n_rec_rhs = rosenbrock.record_step(
-                t, h, final, next_rec, st, params, recording, contact_tmp
+                t, h, final, next_rec, st, ref, z, recording, contact_tmp
             )
             n_rhs += n_rec_rhs
             t += h
@@ -411,7 +412,7 @@ def integrate(state, t0, t_end, params, options, recording, workspace):
             h = step_control.pi_rejected(h, en, EXPONENT)
             n_rej += 1
             rejected_last = True
-            n_rhs += _refresh_after_rejection(g_age, t, y, params, f1, contact, jac, g)
+            n_rhs += _refresh_after_rejection(g_age, t, y, params, ref, f1, contact, jac, g)
             g_age = 0
         if h < h_min:
             status = STEP_COLLAPSE

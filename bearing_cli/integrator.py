@@ -36,7 +36,7 @@ from numba import njit
 
 from . import jit_cache, kernel, step_control
 from .channels import CONTACT, DERIVATIVE, STATE
-from .kernel import rhs
+from .kernel.rhs import params_ref, rhs_ref
 
 # before the @njit(cache=True) below: the cache is keyed on this file, the kernel and
 # layout.py, so a changed kernel is never run from a stale integrator build
@@ -200,7 +200,9 @@ def observable(kind, i, y, dydt, contact, n_balls):
 
 
 @njit(cache=True, inline="always", _nrt=False)
-def _record(t, h, theta, stages, params, obs_kind, obs_index, out_row, contact_tmp, outer_only):
+def _record(
+    t, h, theta, stages, ref, n_balls, obs_kind, obs_index, out_row, contact_tmp, outer_only
+):
     """Store the observables at ``t + theta h`` (dense output of the step from ``t`` held
     in ``stages``) into ``out_row``; returns whether the right-hand side was evaluated."""
     y, k1, k3, k4 = stages[Y], stages[K1], stages[K3], stages[K4]
@@ -225,7 +227,7 @@ def _record(t, h, theta, stages, params, obs_kind, obs_index, out_row, contact_t
             y_tmp[i] = y[i] + h * (
                 w1 * k1[i] + w3 * k3[i] + w4 * k4[i] + w5 * k5[i] + w6 * k6[i] + w7 * k7[i]
             )
-        rhs(t + theta * h, y_tmp, params, dydt_tmp, contact_tmp, outer_only)
+        rhs_ref(t + theta * h, y_tmp, ref, dydt_tmp, contact_tmp, outer_only)
     for m in range(obs_kind.shape[0]):
         kind = obs_kind[m]
         i = obs_index[m]
@@ -234,7 +236,7 @@ def _record(t, h, theta, stages, params, obs_kind, obs_index, out_row, contact_t
                 w1 * k1[i] + w3 * k3[i] + w4 * k4[i] + w5 * k5[i] + w6 * k6[i] + w7 * k7[i]
             )
         else:
-            out_row[m] = observable(kind, i, y_tmp, dydt_tmp, contact_tmp, params.bodies.n_balls)
+            out_row[m] = observable(kind, i, y_tmp, dydt_tmp, contact_tmp, n_balls)
     return need_rhs
 
 
@@ -278,7 +280,8 @@ def integrate(state, t0, t_end, params, options, recording, workspace):
 
     t = t0
     h = min(h0, h_max)
-    rhs(t, y, params, k1, contact)
+    ref = params_ref(params)  # passed to rhs_ref by reference: see params_ref
+    rhs_ref(t, y, ref, k1, contact)
     n_rhs = 1
     n_acc = 0
     n_rej = 0
@@ -299,24 +302,24 @@ def integrate(state, t0, t_end, params, options, recording, workspace):
             h = t_end - t
         for i in range(n):
             y_stage[i] = y[i] + h * A21 * k1[i]
-        rhs(t + C2 * h, y_stage, params, k2, contact)
+        rhs_ref(t + C2 * h, y_stage, ref, k2, contact)
         for i in range(n):
             y_stage[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i])
-        rhs(t + C3 * h, y_stage, params, k3, contact)
+        rhs_ref(t + C3 * h, y_stage, ref, k3, contact)
         for i in range(n):
             y_stage[i] = y[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i])
-        rhs(t + C4 * h, y_stage, params, k4, contact)
+        rhs_ref(t + C4 * h, y_stage, ref, k4, contact)
         for i in range(n):
             y_stage[i] = y[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i])
-        rhs(t + C5 * h, y_stage, params, k5, contact)
+        rhs_ref(t + C5 * h, y_stage, ref, k5, contact)
         for i in range(n):
             y_stage[i] = y[i] + h * (
                 A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]
             )
-        rhs(t + h, y_stage, params, k6, contact)
+        rhs_ref(t + h, y_stage, ref, k6, contact)
         for i in range(n):
             y_new[i] = y[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i])
-        rhs(t + h, y_new, params, k7, contact)
+        rhs_ref(t + h, y_new, ref, k7, contact)
         n_rhs += 6
         for i in range(n):
             err[i] = h * (
@@ -349,7 +352,8 @@ def integrate(state, t0, t_end, params, options, recording, workspace):
                         h,
                         theta,
                         scratch,
-                        params,
+                        ref,
+                        params.bodies.n_balls,
                         obs_kind,
                         obs_index,
                         out[next_rec],

@@ -65,7 +65,7 @@ from .integrator import (
     observable,
     raise_peaks,
 )
-from .kernel import rhs
+from .kernel.rhs import params_ref, rhs_ref
 from .layout import StateLayout
 
 jit_cache.install()
@@ -154,7 +154,7 @@ def stage_solve(mass, jac, fac, g, r, u, k_rq, z):
 
 
 @njit(cache=True, inline="always", _nrt=False)
-def _record(t, h, theta, stages, params, recording, row, contact_tmp):
+def _record(t, h, theta, stages, ref, n_balls, recording, row, contact_tmp):
     """Observables at ``t + theta h`` from the Hermite interpolant of the step; returns
     whether the right-hand side was evaluated."""
     y, y_new, f0, f1 = stages[Y], stages[Y_NEW], stages[F0], stages[F1]
@@ -172,7 +172,7 @@ def _record(t, h, theta, stages, params, recording, row, contact_tmp):
         if recording.kind[m] != STATE:
             need_rhs = True
     if need_rhs:
-        rhs(t + theta * h, y_tmp, params, dydt_tmp, contact_tmp, recording.outer_only)
+        rhs_ref(t + theta * h, y_tmp, ref, dydt_tmp, contact_tmp, recording.outer_only)
     for m in range(recording.kind.shape[0]):
         row[m] = observable(
             recording.kind[m],
@@ -180,17 +180,18 @@ def _record(t, h, theta, stages, params, recording, row, contact_tmp):
             y_tmp,
             dydt_tmp,
             contact_tmp,
-            params.bodies.n_balls,
+            n_balls,
         )
     return need_rhs
 
 
 @njit(cache=True, inline="always", _nrt=False)
-def record_step(t, h, final, next_rec, stages, params, recording, contact_tmp):
+def record_step(t, h, final, next_rec, stages, ref, n_balls, recording, contact_tmp):
     """Record the instants from ``next_rec`` on that fall in the accepted step ``[t, t + h]``
     (all that are left on the ``final`` step) from its Hermite interpolant (``stages``
-    holds y, y_new, f0, f1). Returns the next instant to record and the right-hand-side
-    evaluations spent; shared by every integrator with this dense output."""
+    holds y, y_new, f0, f1; ``ref``: ``params_ref`` of the kernel's parameters). Returns
+    the next instant to record and the right-hand-side evaluations spent; shared by every
+    integrator with this dense output."""
     n_rhs = 0
     while next_rec < recording.out.shape[0]:
         t_rec = recording.t0 + next_rec * recording.dt
@@ -199,7 +200,7 @@ def record_step(t, h, final, next_rec, stages, params, recording, contact_tmp):
         if t_rec >= t:
             theta = min(1.0, (t_rec - t) / h)
             if _record(
-                t, h, theta, stages, params, recording, recording.out[next_rec], contact_tmp
+                t, h, theta, stages, ref, n_balls, recording, recording.out[next_rec], contact_tmp
             ):
                 n_rhs += 1
         next_rec += 1
@@ -227,7 +228,8 @@ def integrate(state, t0, t_end, params, options, recording, workspace):
 
     t = t0
     h = min(options.first_step, h_max)
-    rhs(t, y, params, f0, contact)
+    ref = params_ref(params)  # passed to rhs_ref by reference: see params_ref
+    rhs_ref(t, y, ref, f0, contact)
     contact_jacobian.assemble(y, params, contact, jac)
     n_rhs = 1
     n_acc = 0
@@ -259,7 +261,7 @@ def integrate(state, t0, t_end, params, options, recording, workspace):
                     for m in range(s):
                         acc += A[s, m] * st[U1 + m, i]
                     y_stage[i] = acc
-                rhs(t + h, y_stage, params, r, contact)
+                rhs_ref(t + h, y_stage, ref, r, contact)
                 n_rhs += 1
                 for i in range(n):
                     acc = r[i]
@@ -288,10 +290,10 @@ def integrate(state, t0, t_end, params, options, recording, workspace):
             continue
 
         if en <= 1.0:
-            rhs(t + h, y_new, params, f1, contact)
+            rhs_ref(t + h, y_new, ref, f1, contact)
             n_rhs += 1
             next_rec, n_rec_rhs = record_step(
-                t, h, final, next_rec, st, params, recording, contact_tmp
+                t, h, final, next_rec, st, ref, z, recording, contact_tmp
             )
             n_rhs += n_rec_rhs
             t += h

@@ -18,7 +18,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from numba import njit
 
+from bearing_cli.kernel import new_workspace, rhs
+from bearing_cli.kernel.rhs import params_ref, rhs_ref
 from bearing_cli.scenario import scenario_from_dict
 from bearing_cli.simulation import build_model
 
@@ -49,3 +52,24 @@ def test_rhs_gives_the_stored_values(evaluations, key):
 def test_the_reference_states_exercise_the_edge_elements(evaluations):
     reference, _ = evaluations
     assert 0 < (reference["edge_fx"] > 0).sum() < len(reference["edge_fx"])
+
+
+@njit(_nrt=False)
+def _by_reference(states, p, dydt, work, outer_only):
+    ref = params_ref(p)  # as the integrators take it: once, then every call by reference
+    for i in range(states.shape[0]):
+        rhs_ref(0.0, states[i], ref, dydt[i], work[i], outer_only)
+
+
+@pytest.mark.parametrize("outer_only", [False, True])
+def test_rhs_ref_called_by_reference_is_rhs_bit_for_bit(outer_only):
+    reference = np.load(ROOT / "tests" / "data" / "kernel_rhs_reference.npz")
+    model = build_model(scenario_from_dict(EVERY_CHANNEL))
+    states = reference["states"]
+    dydt, by_ref = np.zeros_like(states), np.zeros_like(states)
+    work = np.stack([new_workspace(model.params.bodies.n_balls)] * len(states))
+    work_ref = work.copy()
+    for i, y in enumerate(states):
+        rhs(0.0, y, model.params, dydt[i], work[i], outer_only)
+    _by_reference(states, model.params, by_ref, work_ref, outer_only)
+    assert np.array_equal(by_ref, dydt) and np.array_equal(work_ref, work)

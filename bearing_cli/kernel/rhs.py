@@ -15,13 +15,17 @@ balls padded to whole SIMD vectors, ``layout.work_lanes``: 12 lanes for 9 balls 
 
 The first rows of ``work`` hold the contact forces and slip ratios the integrator can
 record. ``rhs`` allocates nothing and is compiled without numba's reference counting
-(``_nrt=False``), which would otherwise cost as much as the physics.
+(``_nrt=False``), which would otherwise cost as much as the physics. The compiled
+integrators call it as ``rhs_ref(t, y, params_ref(p), ...)``, the parameters passed by
+reference (``params_ref``).
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
+from numba.core import cgutils, types
+from numba.extending import intrinsic, overload
 
 from .. import jit_cache
 from ..layout import (
@@ -231,6 +235,56 @@ def _sum_ball_forces(p, work, acc, outer_only):
     acc[CAGE_PHI] += torque_pocket
 
 
+def params_ref(p):
+    """``p`` (``KernelParams``) by reference, for ``rhs_ref``: in compiled code a pointer to
+    a copy of ``p`` in the caller's frame, so take it once, before the loop that calls
+    ``rhs_ref``; in plain Python ``p`` itself. numba passes a tuple flattened, each array as
+    its pointers, shape and strides: ~470 words copied into every call of ``rhs(..., p,
+    ...)`` (~520 instructions, a tenth of a 12 kHz step), one word into ``rhs_ref``'s."""
+    return p
+
+
+def _deref(ref):
+    """The ``KernelParams`` that ``ref`` (``params_ref``) points to."""
+    return ref
+
+
+@intrinsic
+def _address_of(typingctx, value):
+    """A pointer to a copy of ``value`` in the calling function's stack frame."""
+
+    def codegen(context, builder, signature, args):
+        model = context.data_model_manager[value]
+        slot = cgutils.alloca_once(builder, model.get_data_type())  # in the entry block
+        builder.store(model.as_data(builder, args[0]), slot)
+        return slot
+
+    return types.CPointer(value)(value), codegen
+
+
+@intrinsic
+def _load(typingctx, ref):
+    """The value ``ref`` points to (``_address_of``)."""
+
+    def codegen(context, builder, signature, args):
+        return context.data_model_manager[ref.dtype].load_from_data_pointer(builder, args[0])
+
+    return ref.dtype(ref), codegen
+
+
+# inlined: the copy has to live in the caller's frame, not in a callee's that returns
+@overload(params_ref, inline="always")
+def _params_ref_compiled(p):
+    return lambda p: _address_of(p)
+
+
+@overload(_deref, inline="always")
+def _deref_compiled(ref):
+    if isinstance(ref, types.CPointer):
+        return lambda ref: _load(ref)
+    return lambda ref: ref  # rhs_ref called from Python, with params_ref(p) = p
+
+
 # _nrt=False: no reference counting (rhs allocates nothing); see the module docstring
 @njit(cache=True, error_model="numpy", _nrt=False)
 def rhs(t, y, p, dydt, work, outer_only=False):
@@ -242,7 +296,17 @@ def rhs(t, y, p, dydt, work, outer_only=False):
     ``outer_only`` computes only the forces on the outer ring (its supports, the outer
     contacts and the edge elements touching the outer race): its accelerations are then
     exact and every other entry of ``dydt`` is incomplete. The integrator uses it at the
-    recording instants when only outer-ring accelerations are recorded."""
+    recording instants when only outer-ring accelerations are recorded. The compiled
+    integrators call ``rhs_ref``, the same with ``params_ref(p)``."""
+    rhs_ref(t, y, params_ref(p), dydt, work, outer_only)
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def rhs_ref(t, y, ref, dydt, work, outer_only=False):
+    """``rhs`` with ``ref = params_ref(p)`` in place of ``p``."""
+    # one load at entry, before any store, so LLVM treats the fields as plain values (and
+    # drops the ones rhs does not read)
+    p = _deref(ref)
     nd = p.bodies.n_dof
     acc = dydt[nd:]
     for k in range(nd):
