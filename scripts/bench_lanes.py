@@ -44,9 +44,7 @@ import importlib
 import os
 import platform
 import re
-import subprocess
 import sys
-import time
 from pathlib import Path
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
@@ -54,8 +52,8 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
-import numpy as np  # noqa: E402
 from bench import CWRU_CASES, PAPER_CASES, cwru_scenario, paper_scenario  # noqa: E402
+from variants import callgrind_dumps, same_records, shortened, time_variants  # noqa: E402
 
 from bearing_cli.simulation import simulate  # noqa: E402
 
@@ -96,32 +94,9 @@ def run(sc, n_lanes: int):
         return simulate(sc)
 
 
-def _short(sc, duration: float = 0.002):
-    sc = sc.model_copy(deep=True)
-    sc.simulation.duration_s = duration
-    return sc
-
-
-def _same(a, b) -> bool:
-    return a.signals.keys() == b.signals.keys() and all(
-        np.array_equal(x, b.signals[ch]) for ch, x in a.signals.items()
-    )
-
-
 def bench(keys, lane_counts, duration: float, repeat: int) -> None:
-    variants = [(k, n) for k in keys for n in lane_counts]
     scenarios = {k: case_scenario(k, duration) for k in keys}
-    for k in keys:  # compile and warm the caches outside the timing
-        run(_short(scenarios[k]), lane_counts[0])
-    wall = dict.fromkeys(variants, np.inf)
-    cpu = dict.fromkeys(variants, np.inf)
-    results = {}
-    for _ in range(repeat):
-        for key, n in variants:
-            t0, c0 = time.perf_counter(), time.process_time()
-            results[(key, n)] = run(scenarios[key], n)
-            wall[(key, n)] = min(wall[(key, n)], time.perf_counter() - t0)
-            cpu[(key, n)] = min(cpu[(key, n)], time.process_time() - c0)
+    results, wall, cpu = time_variants(scenarios, lane_counts, run, repeat)
     out = []
     first = lane_counts[0]
     print(
@@ -133,7 +108,7 @@ def bench(keys, lane_counts, duration: float, repeat: int) -> None:
         for n in lane_counts:
             v, ref = (key, n), (key, first)
             d = results[v].diagnostics
-            same = _same(results[v], results[ref])
+            same = same_records(results[v], results[ref])
             print(
                 f"{key:11s} {n:5d} {d.accepted_steps:7d} {d.rejected_steps:8d}"
                 f" {d.rhs_evaluations:8d} {wall[v]:7.3f} {cpu[v]:7.3f}"
@@ -169,42 +144,28 @@ def print_symbols() -> None:
         print(f"symbol 0x{address:016x} {name}")
 
 
-def _callgrind_control(*args: str) -> None:
-    subprocess.run(["callgrind_control", *args, str(os.getpid())], check=True, capture_output=True)
-
-
 def callgrind(keys, lane_counts, durations) -> None:
     """Each case of ``keys`` with each lane count and each record length of
     ``durations``, instrumented alone and dumped to its own profile (numbered in the
     order printed)."""
     scenarios = {k: case_scenario(k, 0.01) for k in keys}
-    for k in keys:  # compile and warm the caches outside the counts
-        run(_short(scenarios[k]), lane_counts[0])
+    for sc in scenarios.values():  # compile and warm the caches outside the counts
+        run(shortened(sc), lane_counts[0])
     print_symbols()
     # the integrators' entries go into each dump's name: summarise counts what they run
     entries = ",".join(
         f"0x{a:x}" for name, a in compiled_entry_points().items() if ".integrate[" in name
     )
-    n = 0
-    for n_lanes in lane_counts:
-        for key in keys:
-            for duration in durations:
-                sc = _short(scenarios[key], duration)
-                _callgrind_control("-i", "on")
-                r = run(sc, n_lanes)
-                _callgrind_control("-i", "off")
-                span = duration + sc.simulation.warmup_s
-                _callgrind_control(
-                    f"--dump={key} lanes={n_lanes} simulated={span:g} integrators={entries}"
-                )
-                n += 1
-                d = r.diagnostics
-                print(
-                    f"dump {n}: {key} lanes={n_lanes}: {span:g} s simulated,"
-                    f" {d.accepted_steps} steps, {d.rejected_steps} rejected,"
-                    f" {d.rhs_evaluations} rhs",
-                    flush=True,
-                )
+    callgrind_dumps(
+        scenarios,
+        lane_counts,
+        durations,
+        run,
+        label=lambda n: f"lanes={n}",
+        dump_name=lambda key, n, _, span: (
+            f"{key} lanes={n} simulated={span:g} integrators={entries}"
+        ),
+    )
 
 
 # kcachegrind's cycle estimate: a branch miss or L1 miss ~10 cycles, a last-level miss ~100
@@ -311,7 +272,7 @@ def main() -> None:
     lane_counts = [int(n) for n in args.lanes.split(",") if n]
     if args.symbols:
         for k in keys:
-            run(_short(case_scenario(k, 0.01)), lane_counts[0])
+            run(shortened(case_scenario(k, 0.01)), lane_counts[0])
         print_symbols()
         return
     if args.callgrind is not None:

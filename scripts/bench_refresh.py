@@ -40,9 +40,7 @@ import argparse
 import functools
 import os
 import platform
-import subprocess
 import sys
-import time
 from pathlib import Path
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
@@ -53,6 +51,7 @@ sys.path.insert(0, str(HERE))
 import numpy as np  # noqa: E402
 from bench import CWRU_CASES, cwru_scenario  # noqa: E402
 from bench_methods import scenario as bench_methods_scenario  # noqa: E402
+from variants import callgrind_dumps, same_records, shortened, time_variants  # noqa: E402
 
 from bearing_cli import imex  # noqa: E402
 from bearing_cli.simulation import simulate  # noqa: E402
@@ -77,26 +76,9 @@ def run(sc, every: int):
         imex.new_workspace = original
 
 
-def _short(sc, duration: float = 0.002):
-    sc = sc.model_copy(deep=True)
-    sc.simulation.duration_s = duration
-    return sc
-
-
 def bench(keys, everies, duration: float, repeat: int, save: str | None) -> None:
-    variants = [(k, e) for k in keys for e in everies]
     scenarios = {k: case_scenario(k, duration) for k in keys}
-    for k in keys:  # compile and warm the caches outside the timing
-        run(_short(scenarios[k]), everies[0])
-    wall = dict.fromkeys(variants, np.inf)
-    cpu = dict.fromkeys(variants, np.inf)
-    results = {}
-    for _ in range(repeat):
-        for key, every in variants:
-            t0, c0 = time.perf_counter(), time.process_time()
-            results[(key, every)] = run(scenarios[key], every)
-            wall[(key, every)] = min(wall[(key, every)], time.perf_counter() - t0)
-            cpu[(key, every)] = min(cpu[(key, every)], time.process_time() - c0)
+    results, wall, cpu = time_variants(scenarios, everies, run, repeat)
     out = []
     print(
         f"{'case':11s} {'K':>3s} {'steps':>7s} {'rejected':>8s} {'rhs':>8s}"
@@ -107,10 +89,7 @@ def bench(keys, everies, duration: float, repeat: int, save: str | None) -> None
         for every in everies:
             v = (key, every)
             d = results[v].diagnostics
-            same = all(
-                np.array_equal(x, results[first].signals[ch])
-                for ch, x in results[v].signals.items()
-            )
+            same = same_records(results[v], results[first])
             print(
                 f"{key:11s} {every:3d} {d.accepted_steps:7d} {d.rejected_steps:8d}"
                 f" {d.rhs_evaluations:8d} {wall[v]:7.3f} {cpu[v]:7.3f}"
@@ -131,34 +110,21 @@ def bench(keys, everies, duration: float, repeat: int, save: str | None) -> None
     print("RESULT " + " ".join(out))
 
 
-def _callgrind_control(*args: str) -> None:
-    subprocess.run(["callgrind_control", *args, str(os.getpid())], check=True, capture_output=True)
-
-
 def callgrind(keys, everies, durations) -> None:
     """Each case of ``keys`` with each ``K`` of ``everies`` and each record length of
     ``durations``, instrumented alone and dumped to its own profile (numbered in the
     order printed)."""
     scenarios = {k: case_scenario(k, 0.01) for k in keys}
-    for k in keys:  # compile and warm the caches outside the counts
-        run(_short(scenarios[k]), everies[0])
-    n = 0
-    for every in everies:
-        for key in keys:
-            for duration in durations:
-                sc = _short(scenarios[key], duration)
-                _callgrind_control("-i", "on")
-                r = run(sc, every)
-                _callgrind_control("-i", "off")
-                _callgrind_control(f"--dump={key}_k{every}_d{duration:g}")
-                n += 1
-                d = r.diagnostics
-                print(
-                    f"dump {n}: {key} K={every}: {duration + sc.simulation.warmup_s:g} s"
-                    f" simulated, {d.accepted_steps} steps, {d.rejected_steps} rejected,"
-                    f" {d.rhs_evaluations} rhs",
-                    flush=True,
-                )
+    for sc in scenarios.values():  # compile and warm the caches outside the counts
+        run(shortened(sc), everies[0])
+    callgrind_dumps(
+        scenarios,
+        everies,
+        durations,
+        run,
+        label=lambda every: f"K={every}",
+        dump_name=lambda key, every, duration, _: f"{key}_k{every}_d{duration:g}",
+    )
 
 
 def main() -> None:
