@@ -72,7 +72,8 @@ TABLE_POINTS = (129, 65)
 def removed_share(s_m, r_m, a_m, b_m) -> np.ndarray:
     """``F``: the share of a Hertz contact's load (semi-axes ``a`` across, ``b`` along the
     rolling direction) that the area of a round pit of radius ``r`` carried, its centre
-    ``s`` from the contact's centre along the rolling direction (arrays broadcast)."""
+    ``s`` from the contact's centre along the rolling direction (arrays broadcast;
+    ``a > 0``)."""
     s, r, a, b = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (s_m, r_m, a_m, b_m)))
     nodes, weights = np.polynomial.legendre.leggauss(QUADRATURE_POINTS)
     u = 0.5 * math.pi * nodes  # xi = sin(u), d xi = cos(u) du
@@ -80,12 +81,11 @@ def removed_share(s_m, r_m, a_m, b_m) -> np.ndarray:
     dxi = 0.5 * math.pi * weights * np.cos(u)
     big_r = np.sqrt(np.maximum(1.0 - xi * xi, 0.0))
     s, r, a, b = (v[..., None] for v in (s, r, a, b))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        c = np.sqrt(np.maximum(r * r - (b * xi - s) ** 2, 0.0)) / a
-        c = np.minimum(np.nan_to_num(c, nan=0.0, posinf=np.inf), big_r)
-        ratio = np.where(big_r > 0.0, c / np.where(big_r > 0.0, big_r, 1.0), 0.0)
+    # the pit's half-chord across the track at each xi, clipped to the ellipse's (R > 0:
+    # the Gauss nodes lie inside (-1, 1))
+    c = np.minimum(np.sqrt(np.maximum(r * r - (b * xi - s) ** 2, 0.0)) / a, big_r)
     strip = c * np.sqrt(np.maximum(big_r**2 - c**2, 0.0)) + big_r**2 * np.arcsin(
-        np.clip(ratio, 0.0, 1.0)
+        np.minimum(c / big_r, 1.0)
     )
     return 1.5 / math.pi * np.sum(strip * dxi, axis=-1)
 

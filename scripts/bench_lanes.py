@@ -53,7 +53,13 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 from bench import CWRU_CASES, PAPER_CASES, cwru_scenario, paper_scenario  # noqa: E402
-from variants import callgrind_dumps, same_records, shortened, time_variants  # noqa: E402
+from variants import (  # noqa: E402
+    callgrind_dumps,
+    same_records,
+    shortened,
+    time_variants,
+    warm_up,
+)
 
 from bearing_cli.simulation import simulate  # noqa: E402
 
@@ -149,8 +155,7 @@ def callgrind(keys, lane_counts, durations) -> None:
     ``durations``, instrumented alone and dumped to its own profile (numbered in the
     order printed)."""
     scenarios = {k: case_scenario(k, 0.01) for k in keys}
-    for sc in scenarios.values():  # compile and warm the caches outside the counts
-        run(shortened(sc), lane_counts[0])
+    warm_up(scenarios, run, lane_counts[0])
     print_symbols()
     # the integrators' entries go into each dump's name: summarise counts what they run
     entries = ",".join(

@@ -51,7 +51,12 @@ sys.path.insert(0, str(HERE))
 import numpy as np  # noqa: E402
 from bench import CWRU_CASES, cwru_scenario  # noqa: E402
 from bench_methods import scenario as bench_methods_scenario  # noqa: E402
-from variants import callgrind_dumps, same_records, shortened, time_variants  # noqa: E402
+from variants import (  # noqa: E402
+    callgrind_dumps,
+    same_records,
+    time_variants,
+    warm_up,
+)
 
 from bearing_cli import imex  # noqa: E402
 from bearing_cli.simulation import simulate  # noqa: E402
@@ -115,8 +120,7 @@ def callgrind(keys, everies, durations) -> None:
     ``durations``, instrumented alone and dumped to its own profile (numbered in the
     order printed)."""
     scenarios = {k: case_scenario(k, 0.01) for k in keys}
-    for sc in scenarios.values():  # compile and warm the caches outside the counts
-        run(shortened(sc), everies[0])
+    warm_up(scenarios, run, everies[0])
     callgrind_dumps(
         scenarios,
         everies,

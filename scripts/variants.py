@@ -32,13 +32,18 @@ def same_records(a, b) -> bool:
     )
 
 
+def warm_up(scenarios: dict, run, option) -> None:
+    """Compile and warm the caches outside the measurement: each case, briefly."""
+    for sc in scenarios.values():
+        run(shortened(sc), option)
+
+
 def time_variants(scenarios: dict, options: list, run, repeat: int):
     """Every case (``scenarios``' keys) with every option, interleaved ``repeat`` times
     after a warm-up with the first option: ``(results, wall, cpu)``, each keyed by
     ``(case, option)``, the times the fastest (s)."""
     variants = [(k, o) for k in scenarios for o in options]
-    for sc in scenarios.values():
-        run(shortened(sc), options[0])
+    warm_up(scenarios, run, options[0])
     wall = dict.fromkeys(variants, np.inf)
     cpu = dict.fromkeys(variants, np.inf)
     results = {}

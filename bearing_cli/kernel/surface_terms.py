@@ -71,18 +71,16 @@ def angle_from(ux, uy, nx, ny):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def in_window(theta, center, half_width):
-    """Whether angle ``theta`` lies within ``center +- half_width`` (periodically)."""
-    d = theta - center + np.pi
-    d = d - TWO_PI * np.floor(d * (1.0 / TWO_PI)) - np.pi
-    return -half_width <= d <= half_width
-
-
-@njit(cache=True, inline="always", error_model="numpy")
 def window_offset(theta, center):
     """``theta - center`` wrapped to [-pi, pi)."""
     d = theta - center + np.pi
     return d - TWO_PI * np.floor(d * (1.0 / TWO_PI)) - np.pi
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def in_window(theta, center, half_width):
+    """Whether angle ``theta`` lies within ``center +- half_width`` (periodically)."""
+    return -half_width <= window_offset(theta, center) <= half_width
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -215,7 +213,7 @@ def race_surface_terms(faults, y, work, z, race):
             half = gaps.half_width_rad[g]
             for j in range(z):
                 d = window_offset(angle[j] - rphi, centre)
-                if -half <= d <= half:
+                if -half <= d <= half:  # in_window, keeping the offset
                     pit_offset[j] = d
                     pit_radius[j] = gaps.pit_radius_m[g]
         elif surface == race and gaps.schedule[g] < 0:
