@@ -134,8 +134,15 @@ def test_import_and_evaluate_read_the_fan_end_channel(tmp_path):
     fan = CliRunner().invoke(app, ["evaluate", model, str(fe)])
     assert fan.exit_code == 0, fan.output
     assert _per_recording(fan.output) == {"cwru_097": "1/1", "cwru_278": "1/1"}
+    assert "channel read: fan_end.accel" in fan.output  # the report names what it read
     drive = CliRunner().invoke(app, ["evaluate", model, str(every)])
     assert _per_recording(drive.output)["cwru_278"] == "0/1"
+    assert "channel read: drive_end.accel" in drive.output
+    assert all(
+        line.endswith("on drive_end.accel")
+        for line in drive.output.splitlines()
+        if line.split() and line.split()[0].startswith("cwru_")
+    )
     chosen = CliRunner().invoke(app, ["evaluate", model, str(every), "--channel", "fan_end.accel"])
     assert _per_recording(chosen.output) == {"cwru_097": "1/1", "cwru_278": "1/1"}
 

@@ -21,7 +21,7 @@ from .windows import iter_sources, source_features
 class Evaluation:
     """Predictions of a model on windows; the figures as properties."""
 
-    windows: pd.DataFrame  # recording_id, fault_type, window, predicted
+    windows: pd.DataFrame  # recording_id, fault_type, window, channel (the one read), predicted
 
     @property
     def n_windows(self) -> int:
@@ -55,6 +55,7 @@ class Evaluation:
                 "fault_type": g["fault_type"].first(),
                 "windows": g.size(),
                 "correct": g["correct"].sum(),
+                "channel": g["channel"].first(),
                 "predicted": g["predicted"].agg(lambda p: ", ".join(
                     f"{k} {v}" for k, v in p.value_counts().items())),
             }
@@ -85,7 +86,8 @@ def evaluate_model(
         for f in missing:
             feats[f] = np.nan
         feats["predicted"] = model.predict(feats)
-        tables.append(feats[["recording_id", "fault_type", "window", "predicted"]])
+        feats["channel"] = source.channel
+        tables.append(feats[["recording_id", "fault_type", "window", "channel", "predicted"]])
     if not tables:
         raise ValueError(f"{data}: no recording holds a whole window of {window_s:g} s")
     return Evaluation(pd.concat(tables, ignore_index=True))
@@ -93,7 +95,11 @@ def evaluate_model(
 
 def format_report(ev: Evaluation, model: TrainedModel) -> list[str]:
     """The lines ``bearing evaluate`` prints; the last one is ``Evaluation.result_line``."""
-    lines = ["confusion matrix (rows: true class, columns: predicted; windows)"]
+    read = ", ".join(sorted(set(ev.windows["channel"])))
+    lines = [
+        f"model: {model.channel} at {model.fs:g} Hz; channel read: {read}",
+        "confusion matrix (rows: true class, columns: predicted; windows)",
+    ]
     matrix = ev.confusion(model.classes)
     lines += ["  " + line for line in matrix.to_string().splitlines()]
     lines.append("accuracy per class:")
@@ -104,7 +110,7 @@ def format_report(ev: Evaluation, model: TrainedModel) -> list[str]:
     for rid, row in ev.per_recording().iterrows():
         lines.append(
             f"  {rid:18s} {row['fault_type']:16s} {int(row['correct'])}/{int(row['windows'])}"
-            f"  ({row['predicted']})"
+            f"  ({row['predicted']}) on {row['channel']}"
         )
     lines.append(f"balanced accuracy {100 * ev.balanced_accuracy:.1f} %")
     lines.append(f"overall accuracy {100 * ev.accuracy:.1f} % of {ev.n_windows} windows")
