@@ -70,6 +70,18 @@ def test_train_keeps_the_feature_config_labels_and_digest(tmp_path):
     )
 
 
+def test_train_reads_only_the_features_its_patterns_name():
+    """``patterns`` chooses the columns: a level feature only when asked for, and a pattern
+    matching nothing of the channel is refused rather than fitted on nothing."""
+    assert train(feature_table(), FeatureConfig(), "d", patterns=("kurtosis",)).features == [
+        "kurtosis"
+    ]
+    wide = train(feature_table(), FeatureConfig(), "d", patterns=("kurtosis", "rms"))
+    assert wide.features == ["kurtosis", "rms"]
+    with pytest.raises(ModelError, match="none of the model's features"):
+        train(feature_table(), FeatureConfig(), "d", patterns=("no_such_feature",))
+
+
 def test_the_training_digest_names_the_runs_not_their_wall_times():
     """Reproducibility: the same simulated runs give the same ``train_digest`` however long
     each took (``wall_time_s``) and in whatever order the tables were read; any change of a

@@ -181,14 +181,18 @@ def train(
     patterns: Sequence[str] = SCALE_FREE,
     pipeline=None,
 ) -> TrainedModel:
-    """Fit ``pipeline`` (default ``default_pipeline``) on the simulated ``table``."""
+    """Fit ``pipeline`` (default ``default_pipeline``) on the simulated ``table``'s features
+    of ``channel`` whose names match one of ``patterns`` (regular expressions, default the
+    scale-free set ``SCALE_FREE``)."""
     check_simulated(table)
     if LABEL not in table.columns:
         raise ModelError(f"the table has no {LABEL!r} column (use `bearing features`)")
     table = table[table.get("status", "done") == "done"] if "status" in table else table
     channel = channel_of(table, channel)
     prefix = channel + SEPARATOR
-    names = select_features([c[len(prefix) :] for c in table.columns if c.startswith(prefix)])
+    names = select_features(
+        [c[len(prefix) :] for c in table.columns if c.startswith(prefix)], patterns
+    )
     if not names:
         raise ModelError(f"channel {channel}: none of the model's features is in the table")
     labels = table[LABEL].astype(str).to_numpy()
