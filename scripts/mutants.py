@@ -556,6 +556,28 @@ MUTANTS: tuple[Mutant, ...] = (
         "gain = w**alpha * np.exp(-0.5j * np.pi * alpha)",
         ("tests/test_features_time.py",),
     ),
+    # --- learning: the training guard, the feature choice, the figures ----------------
+    Mutant(
+        "learn.training_guard_off",
+        "bearing_cli/learn/model.py",
+        "        if real.any():",
+        "        if False:",
+        ("tests/test_learn.py",),
+    ),
+    Mutant(
+        "learn.patterns_ignored",
+        "bearing_cli/learn/model.py",
+        "[c[len(prefix) :] for c in table.columns if c.startswith(prefix)], patterns",
+        "[c[len(prefix) :] for c in table.columns if c.startswith(prefix)]",
+        ("tests/test_learn.py",),
+    ),
+    Mutant(
+        "learn.balanced_is_overall",
+        "bearing_cli/learn/evaluate.py",
+        'return float(per.mean()) if len(per) else float("nan")',
+        "return self.accuracy",
+        ("tests/test_learn.py",),
+    ),
     # --- the dataset ------------------------------------------------------------------
     Mutant(
         "dataset.fsync_is_a_no_op",
