@@ -44,6 +44,7 @@ import numpy as np
 from numba import njit
 
 from . import jit_cache
+from .kernel.reference import deref
 from .layout import (
     BALL_SPIN,
     BALL_VX,
@@ -306,7 +307,10 @@ def assemble(y, p, work, jac):
 def assemble_ball_damping(y, p, work, jac):
     """Fill only ``jac.damping.ball`` (each ball's own damping block: traction slopes and
     contact dampers) at state ``y``, as ``assemble`` would; ``work`` as for ``assemble``.
-    A third of its cost: what an integrator with only the balls' damping implicit needs."""
+    A third of its cost: what an integrator with only the balls' damping implicit needs.
+    ``p``: the ``KernelParams`` or, from compiled code, ``kernel.reference.params_ref`` of
+    them (one word passed instead of ~470)."""
+    p = deref(p)
     z = p.bodies.n_balls
     nd = FIRST_BALL_DOF + N_BODY_DOF * (z + (1 if p.bodies.housing else 0))
     jac.damping.ball[:] = 0.0

@@ -76,7 +76,8 @@ from .integrator import (
     StepStats,
     raise_peaks,
 )
-from .kernel.rhs import params_ref, rhs_ref
+from .kernel.reference import deref, params_ref
+from .kernel.rhs import rhs_ref
 from .layout import FIRST_BALL_DOF, N_BODY_DOF, StateLayout
 
 jit_cache.install()
@@ -184,13 +185,15 @@ def new_workspace(layout: StateLayout, refresh_every: int = REFRESH_EVERY) -> Wo
 
 
 @njit(cache=True, _nrt=False)
-def ball_relaxation(y, params, work, jac, g):
+def ball_relaxation(y, ref, work, jac, g):
     """``g[j] = M_j^-1 C_j``: ball ``j``'s damping block (traction slopes in its slip
     directions, the contact dampers along the normals; ``contact_jacobian``) over its mass
-    and inertia, at ``y`` (``work``: the kernel's output at ``y``)."""
-    contact_jacobian.assemble_ball_damping(y, params, work, jac)
-    z = params.bodies.n_balls
-    inv_mass = params.bodies.inv_mass
+    and inertia, at ``y`` (``work``: the kernel's output at ``y``; ``ref``: the parameters
+    by reference, ``params_ref``, or the parameters themselves)."""
+    contact_jacobian.assemble_ball_damping(y, ref, work, jac)
+    bodies = deref(ref).bodies
+    z = bodies.n_balls
+    inv_mass = bodies.inv_mass
     for j in range(z):
         for r in range(N_BODY_DOF):
             w = inv_mass[FIRST_BALL_DOF + r * z + j]
@@ -310,14 +313,14 @@ def _error_norm(st, atol, rtol):
 
 
 @njit(cache=True, inline="always", _nrt=False)
-def _refresh_after_rejection(g_age, t, y, params, ref, scratch, contact, jac, g):
+def _refresh_after_rejection(g_age, t, y, ref, full, scratch, contact, jac, g):
     """Assemble ``g`` at ``y`` again after a rejected step unless it was assembled there
     (``g_age`` 0); the stages overwrote ``contact``, so the kernel runs at ``y`` first
     (into ``scratch``, a free row). Returns the kernel evaluations it made (0 or 1)."""
     if g_age == 0:
         return 0
-    rhs_ref(t, y, ref, scratch, contact)
-    ball_relaxation(y, params, contact, jac, g)
+    rhs_ref(t, y, ref, scratch, contact, full)
+    ball_relaxation(y, ref, contact, jac, g)
     return 1
 
 
@@ -344,8 +347,11 @@ def integrate(state, t0, t_end, params, options, recording, workspace):
     t = t0
     h = min(options.first_step, h_max)
     ref = params_ref(params)  # passed to rhs_ref by reference: see params_ref
-    rhs_ref(t, y, ref, f0, contact)
-    ball_relaxation(y, params, contact, jac, g)
+    # the steps' outer_only, a plain bool like the recording's: a literal False would
+    # compile rhs_ref a second time (~40 s of CPU; tests/test_kernel_specialisations.py)
+    full = bool(False)  # noqa: UP018
+    rhs_ref(t, y, ref, f0, contact, full)
+    ball_relaxation(y, ref, contact, jac, g)
     g_age = 0  # accepted steps since ``g`` was assembled (at the current ``y`` if 0)
     n_rhs = 1
     n_acc = 0
@@ -368,7 +374,7 @@ def integrate(state, t0, t_end, params, options, recording, workspace):
         factor_stages(g, h * GAMMA, solve)
         for s in range(1, N_STAGES):
             _stage_unrolled(s, h, st, implicit, g, solve, nd, z)
-            rhs_ref(t + C_NODES[s] * h, y_stage, ref, st[FIRST_STAGE + s - 1], contact)
+            rhs_ref(t + C_NODES[s] * h, y_stage, ref, st[FIRST_STAGE + s - 1], contact, full)
         n_rhs += N_STAGES - 1
         _combine(h, st)
         en = _error_norm(st, atol, rtol)
@@ -381,12 +387,12 @@ def integrate(state, t0, t_end, params, options, recording, workspace):
                 status = NON_FINITE
                 t_fail = t
                 break
-            n_rhs += _refresh_after_rejection(g_age, t, y, params, ref, f1, contact, jac, g)
+            n_rhs += _refresh_after_rejection(g_age, t, y, ref, full, f1, contact, jac, g)
             g_age = 0
             continue
 
         if en <= 1.0:
-            rhs_ref(t + h, y_new, ref, f1, contact)
+            rhs_ref(t + h, y_new, ref, f1, contact, full)
             n_rhs += 1
             next_rec, n_rec_rhs = rosenbrock.record_step(
                 t, h, final, next_rec, st, ref, z, recording, contact_tmp
@@ -400,7 +406,7 @@ def integrate(state, t0, t_end, params, options, recording, workspace):
                 raise_peaks(recording, y, f0, contact, z)
             g_age += 1
             if g_age >= refresh_every:
-                ball_relaxation(y, params, contact, jac, g)
+                ball_relaxation(y, ref, contact, jac, g)
                 g_age = 0
             n_acc += 1
             if h < min_step and t < t_end:
@@ -412,7 +418,7 @@ def integrate(state, t0, t_end, params, options, recording, workspace):
             h = step_control.pi_rejected(h, en, EXPONENT)
             n_rej += 1
             rejected_last = True
-            n_rhs += _refresh_after_rejection(g_age, t, y, params, ref, f1, contact, jac, g)
+            n_rhs += _refresh_after_rejection(g_age, t, y, ref, full, f1, contact, jac, g)
             g_age = 0
         if h < h_min:
             status = STEP_COLLAPSE

@@ -281,7 +281,10 @@ def integrate(state, t0, t_end, params, options, recording, workspace):
     t = t0
     h = min(h0, h_max)
     ref = params_ref(params)  # passed to rhs_ref by reference: see params_ref
-    rhs_ref(t, y, ref, k1, contact)
+    # the steps' outer_only, a plain bool like the recording's: a literal False would
+    # compile rhs_ref a second time (~40 s of CPU; tests/test_kernel_specialisations.py)
+    full = bool(False)  # noqa: UP018
+    rhs_ref(t, y, ref, k1, contact, full)
     n_rhs = 1
     n_acc = 0
     n_rej = 0
@@ -302,24 +305,24 @@ def integrate(state, t0, t_end, params, options, recording, workspace):
             h = t_end - t
         for i in range(n):
             y_stage[i] = y[i] + h * A21 * k1[i]
-        rhs_ref(t + C2 * h, y_stage, ref, k2, contact)
+        rhs_ref(t + C2 * h, y_stage, ref, k2, contact, full)
         for i in range(n):
             y_stage[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i])
-        rhs_ref(t + C3 * h, y_stage, ref, k3, contact)
+        rhs_ref(t + C3 * h, y_stage, ref, k3, contact, full)
         for i in range(n):
             y_stage[i] = y[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i])
-        rhs_ref(t + C4 * h, y_stage, ref, k4, contact)
+        rhs_ref(t + C4 * h, y_stage, ref, k4, contact, full)
         for i in range(n):
             y_stage[i] = y[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i])
-        rhs_ref(t + C5 * h, y_stage, ref, k5, contact)
+        rhs_ref(t + C5 * h, y_stage, ref, k5, contact, full)
         for i in range(n):
             y_stage[i] = y[i] + h * (
                 A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]
             )
-        rhs_ref(t + h, y_stage, ref, k6, contact)
+        rhs_ref(t + h, y_stage, ref, k6, contact, full)
         for i in range(n):
             y_new[i] = y[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i])
-        rhs_ref(t + h, y_new, ref, k7, contact)
+        rhs_ref(t + h, y_new, ref, k7, contact, full)
         n_rhs += 6
         for i in range(n):
             err[i] = h * (

@@ -42,6 +42,8 @@ Modules
 * ``contacts`` -- the force laws (Hertz with Hunt-Crossley damping, traction) and one pass
   per contact type: races, pockets, edge elements;
 * ``surface_terms`` -- contact angles and what the faults put on the surfaces there.
+* ``reference`` -- the parameters passed by reference between compiled functions
+  (``params_ref``, ``deref``).
 
 The parameters ``rhs`` reads are ``parameters.KernelParams``, in groups.
 """

@@ -24,8 +24,6 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit
-from numba.core import cgutils, types
-from numba.extending import intrinsic, overload
 
 from .. import jit_cache
 from ..layout import (
@@ -70,6 +68,7 @@ from ..layout import (
     work_lanes,
 )
 from .contacts import edge_contacts, pocket_contacts, race_contacts
+from .reference import deref, params_ref
 from .surface_terms import race_surface_terms
 
 # before the @njit(cache=True) below: the cache is keyed on this file and what it imports
@@ -114,8 +113,9 @@ def _supports_and_loads(p, y, acc, nd, outer_only):
     they ride on contacts), the housing's chain, gravity, the static load and the
     unbalance on the inner ring."""
     bodies, loads = p.bodies, p.loads
+    vel = y[nd:]  # a view indexed by k alone (no negative-index arithmetic per element)
     for k in range(FIRST_BALL_DOF):
-        acc[k] = -bodies.support_stiffness[k] * y[k] - bodies.support_damping[k] * y[nd + k]
+        acc[k] = -bodies.support_stiffness[k] * y[k] - bodies.support_damping[k] * vel[k]
     if bodies.housing:
         _housing_supports(bodies, y, acc, nd, loads.gravity_x_m_s2, loads.gravity_y_m_s2)
     for b in range(FIRST_BALL_BODY):
@@ -137,12 +137,18 @@ def _ball_lanes(p, y, work, nd, outer_only):
     z = p.bodies.n_balls
     # ball j's x, y and phi: q[FIRST_BALL_DOF + k Z + j] (the coordinate-major balls)
     bx0, by0, bphi0 = FIRST_BALL_DOF + X * z, FIRST_BALL_DOF + Y * z, FIRST_BALL_DOF + PHI * z
+    # views indexed by the ball alone (no negative-index arithmetic per element)
+    qx, qy = y[bx0 : bx0 + z], y[by0 : by0 + z]
+    vx, vy = y[nd + bx0 : nd + bx0 + z], y[nd + by0 : nd + by0 + z]
+    w = y[nd + bphi0 : nd + bphi0 + z]
+    lane_x, lane_y, lane_vx, lane_vy = work[BALL_X], work[BALL_Y], work[BALL_VX], work[BALL_VY]
+    lane_spin = work[BALL_SPIN]
     for j in range(z):
-        work[BALL_X, j] = y[bx0 + j]
-        work[BALL_Y, j] = y[by0 + j]
-        work[BALL_VX, j] = y[nd + bx0 + j]
-        work[BALL_VY, j] = y[nd + by0 + j]
-        work[BALL_SPIN, j] = y[nd + bphi0 + j]
+        lane_x[j] = qx[j]
+        lane_y[j] = qy[j]
+        lane_vx[j] = vx[j]
+        lane_vy[j] = vy[j]
+        lane_spin[j] = w[j]
     if not outer_only or p.faults.outer_angles:
         pockets = p.pockets
         cos_c = np.cos(y[CAGE_PHI])
@@ -187,11 +193,13 @@ def _sum_ball_forces(p, work, acc, outer_only):
     acc[OUTER_X] -= fx_outer
     acc[OUTER_Y] -= fy_outer
     acc[OUTER_PHI] -= p.races.outer_race_radius_m * torque_outer
+    # views indexed by the ball alone (no negative-index arithmetic per element)
+    ax, ay, aphi = acc[bx0 : bx0 + z], acc[by0 : by0 + z], acc[bphi0 : bphi0 + z]
     if outer_only:
         for j in range(z):
-            acc[bx0 + j] = 0.0
-            acc[by0 + j] = 0.0
-            acc[bphi0 + j] = 0.0
+            ax[j] = 0.0
+            ay[j] = 0.0
+            aphi[j] = 0.0
         return
     weight_x = p.bodies.mass[FIRST_BALL_DOF] * p.loads.gravity_x_m_s2
     weight_y = p.bodies.mass[FIRST_BALL_DOF] * p.loads.gravity_y_m_s2
@@ -203,21 +211,21 @@ def _sum_ball_forces(p, work, acc, outer_only):
     torque_pocket = 0.0
     for j in range(z):
         # the edge rows stay zero without local defects
-        acc[bx0 + j] = (
+        ax[j] = (
             weight_x
             + work[OUTER_ROWS + RACE_FX, j]
             + work[INNER_ROWS + RACE_FX, j]
             - work[POCKET_FX, j]
             + work[EDGE_FX, j]
         )
-        acc[by0 + j] = (
+        ay[j] = (
             weight_y
             + work[OUTER_ROWS + RACE_FY, j]
             + work[INNER_ROWS + RACE_FY, j]
             - work[POCKET_FY, j]
             + work[EDGE_FY, j]
         )
-        acc[bphi0 + j] = (
+        aphi[j] = (
             rb * (work[OUTER_ROWS + RACE_FT, j] - work[INNER_ROWS + RACE_FT, j])
             + work[EDGE_TORQUE, j]
         )
@@ -235,56 +243,6 @@ def _sum_ball_forces(p, work, acc, outer_only):
     acc[CAGE_PHI] += torque_pocket
 
 
-def params_ref(p):
-    """``p`` (``KernelParams``) by reference, for ``rhs_ref``: in compiled code a pointer to
-    a copy of ``p`` in the caller's frame, so take it once, before the loop that calls
-    ``rhs_ref``; in plain Python ``p`` itself. numba passes a tuple flattened, each array as
-    its pointers, shape and strides: ~470 words copied into every call of ``rhs(..., p,
-    ...)`` (~520 instructions, a tenth of a 12 kHz step), one word into ``rhs_ref``'s."""
-    return p
-
-
-def _deref(ref):
-    """The ``KernelParams`` that ``ref`` (``params_ref``) points to."""
-    return ref
-
-
-@intrinsic
-def _address_of(typingctx, value):
-    """A pointer to a copy of ``value`` in the calling function's stack frame."""
-
-    def codegen(context, builder, signature, args):
-        model = context.data_model_manager[value]
-        slot = cgutils.alloca_once(builder, model.get_data_type())  # in the entry block
-        builder.store(model.as_data(builder, args[0]), slot)
-        return slot
-
-    return types.CPointer(value)(value), codegen
-
-
-@intrinsic
-def _load(typingctx, ref):
-    """The value ``ref`` points to (``_address_of``)."""
-
-    def codegen(context, builder, signature, args):
-        return context.data_model_manager[ref.dtype].load_from_data_pointer(builder, args[0])
-
-    return ref.dtype(ref), codegen
-
-
-# inlined: the copy has to live in the caller's frame, not in a callee's that returns
-@overload(params_ref, inline="always")
-def _params_ref_compiled(p):
-    return lambda p: _address_of(p)
-
-
-@overload(_deref, inline="always")
-def _deref_compiled(ref):
-    if isinstance(ref, types.CPointer):
-        return lambda ref: _load(ref)
-    return lambda ref: ref  # rhs_ref called from Python, with params_ref(p) = p
-
-
 # _nrt=False: no reference counting (rhs allocates nothing); see the module docstring
 @njit(cache=True, error_model="numpy", _nrt=False)
 def rhs(t, y, p, dydt, work, outer_only=False):
@@ -298,29 +256,32 @@ def rhs(t, y, p, dydt, work, outer_only=False):
     exact and every other entry of ``dydt`` is incomplete. The integrator uses it at the
     recording instants when only outer-ring accelerations are recorded. The compiled
     integrators call ``rhs_ref``, the same with ``params_ref(p)``."""
-    rhs_ref(t, y, params_ref(p), dydt, work, outer_only)
+    rhs_ref(t, y, params_ref(p), dydt, work, bool(outer_only))
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
 def rhs_ref(t, y, ref, dydt, work, outer_only=False):
     """``rhs`` with ``ref = params_ref(p)`` in place of ``p``."""
-    # one load at entry, before any store, so LLVM treats the fields as plain values (and
-    # drops the ones rhs does not read)
-    p = _deref(ref)
-    nd = p.bodies.n_dof
+    # each pass reads its parameters from ``ref`` where it runs (``deref``: a load of only
+    # the fields it uses). Loaded once at entry, the ~100 fields all the passes read stayed
+    # live through the whole function and were copied to its stack at every call
+    # (docs/speed.md, session 10)
+    nd = deref(ref).bodies.n_dof
     acc = dydt[nd:]
+    vel = y[nd:]
     for k in range(nd):
-        dydt[k] = y[nd + k]
-    _supports_and_loads(p, y, acc, nd, outer_only)
-    _ball_lanes(p, y, work, nd, outer_only)
-    _surface_terms(p, y, work, outer_only)
-    race_contacts(p.races, p.faults.pits, y, work, nd, Surface.OUTER_RACE)
+        dydt[k] = vel[k]
+    _supports_and_loads(deref(ref), y, acc, nd, outer_only)
+    _ball_lanes(deref(ref), y, work, nd, outer_only)
+    _surface_terms(deref(ref), y, work, outer_only)
+    race_contacts(deref(ref).races, deref(ref).faults.pits, y, work, nd, Surface.OUTER_RACE)
     if not outer_only:
-        race_contacts(p.races, p.faults.pits, y, work, nd, Surface.INNER_RACE)
-        pocket_contacts(p.pockets, y, work, nd)
-    if p.faults.edges.body.shape[0] > 0:
-        edge_contacts(p, y, work, acc, nd, outer_only)
-    _sum_ball_forces(p, work, acc, outer_only)
+        race_contacts(deref(ref).races, deref(ref).faults.pits, y, work, nd, Surface.INNER_RACE)
+        pocket_contacts(deref(ref).pockets, y, work, nd)
+    if deref(ref).faults.edges.body.shape[0] > 0:
+        edge_contacts(deref(ref), y, work, acc, nd, outer_only)
+    _sum_ball_forces(deref(ref), work, acc, outer_only)
+    inv_mass = deref(ref).bodies.inv_mass
     for k in range(nd):
-        acc[k] *= p.bodies.inv_mass[k]
-    acc[INNER_PHI] = p.loads.shaft_accel_rad_s2  # prescribed shaft rotation
+        acc[k] *= inv_mass[k]
+    acc[INNER_PHI] = deref(ref).loads.shaft_accel_rad_s2  # prescribed shaft rotation
