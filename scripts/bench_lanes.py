@@ -29,7 +29,9 @@ counts over their difference in simulated time, so the fixed costs (``build_mode
 decimation) cancel. Run under another version of the package (``PYTHONPATH``), the same
 counts compare two versions of the integrator. ``--symbols`` prints the entry addresses
 of the compiled functions, to name the ``0x...`` functions of ``callgrind_annotate``
-(numba's code has no symbols valgrind can read); the callgrind run prints them too.
+(numba's code has no symbols valgrind can read); the callgrind run prints them too, and
+with ``--disassemble DIR`` writes their machine code for ``scripts/bench_annotate.py``,
+which splits the dumps of ``--dump-instr=yes`` by function and instruction.
 
     nice python scripts/bench_lanes.py [--duration 1.0] [--repeat 3] [--lanes 16,12,10]
         [--cases 12k,12k_defect,paper]
@@ -52,6 +54,7 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
+import bench_annotate  # noqa: E402
 from bench import CWRU_CASES, PAPER_CASES, cwru_scenario, paper_scenario  # noqa: E402
 from variants import (  # noqa: E402
     callgrind_dumps,
@@ -150,13 +153,18 @@ def print_symbols() -> None:
         print(f"symbol 0x{address:016x} {name}")
 
 
-def callgrind(keys, lane_counts, durations) -> None:
+def callgrind(keys, lane_counts, durations, disassemble_to=None) -> None:
     """Each case of ``keys`` with each lane count and each record length of
     ``durations``, instrumented alone and dumped to its own profile (numbered in the
-    order printed)."""
+    order printed); with ``disassemble_to``, the machine code of the compiled functions
+    at their addresses in this process goes there (``scripts/bench_annotate.py``)."""
+    if disassemble_to is not None:
+        bench_annotate.keep_object_code()
     scenarios = {k: case_scenario(k, 0.01) for k in keys}
     warm_up(scenarios, run, lane_counts[0])
     print_symbols()
+    if disassemble_to is not None:
+        bench_annotate.disassemble(disassemble_to)
     # the integrators' entries go into each dump's name: summarise counts what they run
     entries = ",".join(
         f"0x{a:x}" for name, a in compiled_entry_points().items() if ".integrate[" in name
@@ -269,6 +277,11 @@ def main() -> None:
         "--summarise", nargs="+", default=None, help="callgrind output prefixes to summarise"
     )
     ap.add_argument("--symbols", action="store_true", help="print compiled entry addresses")
+    ap.add_argument(
+        "--disassemble",
+        default=None,
+        help="with --callgrind: write the compiled code's disassembly to this directory",
+    )
     args = ap.parse_args()
     if args.summarise is not None:
         summarise(args.summarise)
@@ -281,7 +294,8 @@ def main() -> None:
         print_symbols()
         return
     if args.callgrind is not None:
-        callgrind(keys, lane_counts, [float(d) for d in args.callgrind.split(",")])
+        durations = [float(d) for d in args.callgrind.split(",")]
+        callgrind(keys, lane_counts, durations, args.disassemble)
         return
     print(f"machine: {platform.machine()} {platform.processor() or ''} {os.cpu_count()} cpus;")
     print(f"record {args.duration:g} s, fastest of {args.repeat}, round-robin")
