@@ -229,7 +229,10 @@ def integrate(state, t0, t_end, params, options, recording, workspace):
     t = t0
     h = min(options.first_step, h_max)
     ref = params_ref(params)  # passed to rhs_ref by reference: see params_ref
-    rhs_ref(t, y, ref, f0, contact)
+    # the steps' outer_only, a plain bool like the recording's: a literal False would
+    # compile rhs_ref a second time (~40 s of CPU; tests/test_kernel_specialisations.py)
+    full = bool(False)  # noqa: UP018
+    rhs_ref(t, y, ref, f0, contact, full)
     contact_jacobian.assemble(y, params, contact, jac)
     n_rhs = 1
     n_acc = 0
@@ -261,7 +264,7 @@ def integrate(state, t0, t_end, params, options, recording, workspace):
                     for m in range(s):
                         acc += A[s, m] * st[U1 + m, i]
                     y_stage[i] = acc
-                rhs_ref(t + h, y_stage, ref, r, contact)
+                rhs_ref(t + h, y_stage, ref, r, contact, full)
                 n_rhs += 1
                 for i in range(n):
                     acc = r[i]
@@ -290,7 +293,7 @@ def integrate(state, t0, t_end, params, options, recording, workspace):
             continue
 
         if en <= 1.0:
-            rhs_ref(t + h, y_new, ref, f1, contact)
+            rhs_ref(t + h, y_new, ref, f1, contact, full)
             n_rhs += 1
             next_rec, n_rec_rhs = record_step(
                 t, h, final, next_rec, st, ref, z, recording, contact_tmp

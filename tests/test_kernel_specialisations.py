@@ -15,7 +15,7 @@ from pathlib import Path
 from numba import njit, types
 
 PACKAGE = Path(__file__).resolve().parents[1] / "bearing_cli"
-INTEGRATORS = ("imex.py", "integrator.py")
+INTEGRATORS = ("imex.py", "integrator.py", "rosenbrock.py")
 
 
 @njit
