@@ -39,10 +39,15 @@ def make_scenario(**changes):
 
 def replace_params(params, **fields):
     """Kernel parameters with fields of their groups replaced, named ``group__field``
-    (``loads__load_x_n=0.0``)."""
+    (``loads__load_x_n=0.0``). A number takes the type of the field it replaces (``0`` for a
+    float field becomes ``0.0``): numba compiles the kernel once per set of argument types,
+    and an int there cost the suite a second build of it (~40 s of CPU)."""
     groups: dict[str, dict] = {}
     for key, value in fields.items():
         group, name = key.split("__")
+        old = getattr(getattr(params, group), name)
+        if isinstance(old, float) and isinstance(value, int):
+            value = float(value)
         groups.setdefault(group, {})[name] = value
     return params._replace(
         **{group: getattr(params, group)._replace(**values) for group, values in groups.items()}

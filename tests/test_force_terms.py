@@ -118,7 +118,7 @@ def test_gravity_accelerates_every_body_at_g(model):
     acc, _ = _eval(
         model,
         _free_state(model),
-        replace_params(p, loads__load_x_n=0, loads__load_y_n=0, loads__unbalance_n=0),
+        replace_params(p, loads__load_x_n=0.0, loads__load_y_n=0.0, loads__unbalance_n=0.0),
     )
     for body in [INNER_RING, OUTER_RING, CAGE] + [FIRST_BALL_BODY + j for j in range(10)]:
         for k in (0, 1):
