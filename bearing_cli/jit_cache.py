@@ -172,7 +172,7 @@ def announce_compile(dispatcher, stream=None) -> bool:
         return False
     _ANNOUNCED = True
     print(
-        "bearing: compiling the simulation kernel (once: 1-2 min of CPU; later runs load"
+        "bearing: compiling the simulation kernel (once: about a minute of CPU; later runs load"
         f" it from the cache in {cache_dir(dispatcher)})",
         file=stream or sys.stderr,
         flush=True,
