@@ -1,8 +1,11 @@
-"""Shared helpers: scenarios built from a few overrides, and line amplitudes of spectra."""
+"""Shared helpers: scenarios built from a few overrides, line amplitudes of spectra, and the
+scripts imported as modules."""
 
 from __future__ import annotations
 
 import copy
+import importlib.util
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +22,25 @@ BASE = {
     "simulation": {"duration_s": 0.02, "warmup_s": 0.01},
     "seed": 0,
 }
+
+
+SCRIPTS = Path(__file__).resolve().parents[1] / "scripts"
+
+
+def load_script(name: str):
+    """``scripts/<name>.py`` imported as the module ``name`` (the scripts are not a package).
+    The scripts folder is on ``sys.path`` while it runs, for the scripts that import a
+    sibling (``bench.py``), and the module stays in ``sys.modules``, where a dataclass of
+    its own looks it up."""
+    spec = importlib.util.spec_from_file_location(name, SCRIPTS / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    sys.path.insert(0, str(SCRIPTS))
+    try:
+        spec.loader.exec_module(module)
+    finally:
+        sys.path.remove(str(SCRIPTS))
+    return module
 
 
 def _merge(base: dict, changes: dict) -> dict:

@@ -3,17 +3,11 @@ mangled names (no valgrind, no timing)."""
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
-SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "bench_annotate.py"
+from conftest import load_script
 
 
 def _script():
-    spec = importlib.util.spec_from_file_location("bench_annotate", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("bench_annotate")
 
 
 DUMP = """\

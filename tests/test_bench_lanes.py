@@ -3,24 +3,12 @@ timing: speed is measured by running the script, never by a test)."""
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import pytest
-
-SCRIPTS = Path(__file__).resolve().parents[1] / "scripts"
+from conftest import load_script
 
 
 def _script():
-    sys.path.insert(0, str(SCRIPTS))  # it imports scripts/bench.py
-    try:
-        spec = importlib.util.spec_from_file_location("bench_lanes", SCRIPTS / "bench_lanes.py")
-        module = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(module)
-    finally:
-        sys.path.remove(str(SCRIPTS))
-    return module
+    return load_script("bench_lanes")
 
 
 def test_lane_override_sets_the_work_columns_and_restores_the_rule():

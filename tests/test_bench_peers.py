@@ -3,26 +3,13 @@ relies on and its band statistic. Speed is measured by running the script."""
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
-
-SCRIPTS = Path(__file__).resolve().parents[1] / "scripts"
+from conftest import load_script
 
 
 def _script():
-    sys.path.insert(0, str(SCRIPTS))  # it imports bench.py beside it
-    try:
-        spec = importlib.util.spec_from_file_location("bench_peers", SCRIPTS / "bench_peers.py")
-        module = importlib.util.module_from_spec(spec)
-        sys.modules["bench_peers"] = module  # its dataclass looks its module up
-        spec.loader.exec_module(module)
-    finally:
-        sys.path.remove(str(SCRIPTS))
-    return module
+    return load_script("bench_peers")
 
 
 def test_restitution_gives_bearings_hunt_crossley_damping():

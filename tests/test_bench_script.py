@@ -3,23 +3,16 @@ speed is measured by running the script, never by a test)."""
 
 from __future__ import annotations
 
-import importlib.util
 import re
-import sys
-from pathlib import Path
 
 import numpy as np
+from conftest import load_script
 
 from bearing_cli.simulation import build_model
 
-SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "bench.py"
-
 
 def _script():
-    spec = importlib.util.spec_from_file_location("bench", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("bench")
 
 
 def test_cwru_cases_are_the_12khz_runs_of_the_config():
@@ -56,17 +49,7 @@ def test_result_line_keeps_the_old_keys_first():
 
 
 def _profile_script():
-    scripts = str(SCRIPT.parent)
-    sys.path.insert(0, scripts)  # it imports bench.py beside it
-    try:
-        path = SCRIPT.parent / "profile_run.py"
-        spec = importlib.util.spec_from_file_location("profile_run", path)
-        module = importlib.util.module_from_spec(spec)
-        sys.modules["profile_run"] = module  # its dataclass looks its module up
-        spec.loader.exec_module(module)
-    finally:
-        sys.path.remove(scripts)
-    return module
+    return load_script("profile_run")
 
 
 def test_profile_splits_the_fault_pass_of_the_current_kernel():

@@ -2,20 +2,13 @@
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
-
-SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "compare_cwru.py"
+from conftest import load_script
 
 
 def _script():
-    spec = importlib.util.spec_from_file_location("compare_cwru", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("compare_cwru")
 
 
 def test_measures_find_the_modulated_fault_line():

@@ -6,15 +6,14 @@ domain. The recordings are synthetic files pinned as excerpts of official files 
 from __future__ import annotations
 
 import hashlib
-import importlib.util
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 import scipy.io as sio
+from conftest import load_script
 from typer.testing import CliRunner
 
 from bearing_cli.cli import app
@@ -169,15 +168,7 @@ def test_a_bad_channel_exits_2_with_one_line(tmp_path):
 
 
 def _sim2real():
-    path = REPO / "scripts" / "sim2real.py"
-    spec = importlib.util.spec_from_file_location("sim2real", path)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["sim2real"] = module  # its dataclass looks itself up there
-    try:
-        spec.loader.exec_module(module)
-    finally:
-        del sys.modules["sim2real"]
-    return module
+    return load_script("sim2real")
 
 
 def test_the_fan_end_domain_is_the_drive_ends_with_its_own_values(tmp_path):

@@ -3,17 +3,11 @@ at most 100 (compiled kernels exempt), checked by scripts/size_floor.py."""
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
-SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "size_floor.py"
+from conftest import load_script
 
 
 def _floor():
-    spec = importlib.util.spec_from_file_location("size_floor", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("size_floor")
 
 
 def test_no_module_or_plain_function_beyond_the_floor(capsys):

@@ -3,20 +3,13 @@ gives, against closed forms (the script's eigenvalues are the kernel's, by diffe
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
-
-SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "stiffness.py"
+from conftest import load_script
 
 
 def _script():
-    spec = importlib.util.spec_from_file_location("stiffness", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("stiffness")
 
 
 def test_the_stability_function_is_exp_to_fifth_order():
