@@ -29,6 +29,7 @@ from .simulation_spec import (
     SimulationSpec,
     auto_acceleration,
     auto_method,
+    auto_rtol,
 )
 from .spec import SpecModel
 
@@ -360,6 +361,11 @@ class SensorSpec(_Model):
         return names
 
 
+# ``Scenario.model_dump(context={AS_SET: True})``: every ``simulation`` field as the scenario
+# sets it, ``auto`` included (the base a sweep edits, where the sensor rate may change)
+AS_SET = "as_set"
+
+
 class Scenario(_Model):
     """One simulated run. See the README (The scenario file) for every field."""
 
@@ -384,23 +390,38 @@ class Scenario(_Model):
         """``sampled`` or ``averaged`` (``simulation.acceleration``, ``auto`` resolved)."""
         return self.simulation.acceleration_at(self.sensor.sample_rate_hz)
 
+    @property
+    def integration_rtol(self) -> float:
+        """The integrator's relative tolerance (``simulation.rtol``, ``auto`` resolved)."""
+        return self.simulation.rtol_at(self.sensor.sample_rate_hz)
+
     @model_serializer(mode="wrap")
-    def _dump_without_added_defaults(self, handler):
+    def _dump_without_added_defaults(self, handler, info):
         data = handler(self)
-        # ``method`` and ``acceleration`` are left out of the dump where the run takes what
-        # it took before they existed (dopri5, sampled) and ``auto`` would take it again, so
-        # those runs keep their ids and the dump validates back to the same run; elsewhere
-        # they are written as set (``auto`` included), and the runs ``auto`` changed get new ids
         simulation = data.get("simulation")
-        if isinstance(simulation, dict):
-            rate = self.sensor.sample_rate_hz
-            resolved = {
-                "method": self.integrator_method,
-                "acceleration": self.acceleration_recording,
-            }
-            by_auto = {"method": auto_method(rate), "acceleration": auto_acceleration(rate)}
-            for name, legacy in LEGACY_CHOICE.items():
-                if resolved[name] == by_auto[name] == legacy:
+        if not isinstance(simulation, dict) or (info.context or {}).get(AS_SET):
+            return data
+        # Where a run takes what it took before ``auto`` existed (dopri5, rtol 1e-4, sampled)
+        # and ``auto`` would take it again, the dump spells it as it was spelled then:
+        # ``method`` and ``acceleration`` left out, ``rtol`` the number. Those runs keep
+        # their ids and the dump validates back to the same run; elsewhere the fields are
+        # written as set (``auto`` included), and the runs ``auto`` changed get new ids.
+        rate = self.sensor.sample_rate_hz
+        resolved = {
+            "method": self.integrator_method,
+            "acceleration": self.acceleration_recording,
+            "rtol": self.integration_rtol,
+        }
+        by_auto = {
+            "method": auto_method(rate),
+            "acceleration": auto_acceleration(rate),
+            "rtol": auto_rtol(rate, self.integrator_method),
+        }
+        for name, legacy in LEGACY_CHOICE.items():
+            if resolved[name] == by_auto[name] == legacy:
+                if name == "rtol":
+                    simulation[name] = legacy
+                else:
                     simulation.pop(name, None)
         return data
 

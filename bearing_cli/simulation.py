@@ -179,7 +179,7 @@ def integrate_model(
     after each."""
     sim = model.scenario.simulation
     integrate, workspace, ring_velocity_m_s = _method(model)
-    atol, rel = tolerances(model.layout, sim.rtol, ring_velocity_m_s)
+    atol, rel = tolerances(model.layout, model.scenario.integration_rtol, ring_velocity_m_s)
     peak_kind, peak_index = peaks if peaks is not None else (np.zeros(0), np.zeros(0))
     out = np.zeros((n_record, len(obs_kind)))
     recording = integrator.Recording(

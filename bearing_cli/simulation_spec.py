@@ -10,25 +10,30 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import Field
+from pydantic import Field, ValidationError, field_validator
 
 from .spec import SpecModel
 
 _Model = SpecModel
 
 
-# ``simulation.method`` and ``simulation.acceleration`` default to ``auto``: the choice
-# measured for the band the sensor records, at the default rtol (docs/integrators.md,
-# "The default: by the recorded band"). Accelerations are averaged up to a 48 kHz sensor:
+# ``simulation.method``, ``simulation.rtol`` and ``simulation.acceleration`` default to
+# ``auto``: the choice measured for the band the sensor records (docs/integrators.md, "The
+# default: by the recorded band"). Accelerations are averaged up to a 48 kHz sensor:
 # sampled, a record there folds the balls' contact modes and the edge impacts into its low
 # band (docs/model.md, "How accelerations are recorded"). The method is ark436l2sa up to a
-# 12 kHz sensor: there it agrees with dopri5 at rtol 1e-6 at rtol 1e-4 in 4x fewer
-# evaluations; at 24 and 48 kHz a defect's in-band RMS reads 0.5-1 % high at 1e-4 in every
-# seed family. Above, dopri5, the reference every validation uses; above 48 kHz sampled, as
-# every paper case was validated (and records before ``auto`` stay as they were).
+# 48 kHz sensor, where it agrees with dopri5 at rtol 1e-6 in 2.5-4x fewer evaluations: at
+# rtol 1e-4 up to 12 kHz; above, a defect's in-band RMS reads 0.5-1 % high at 1e-4 in every
+# seed family, so there it takes 1e-5. Above 48 kHz, dopri5 at 1e-4, the reference every
+# validation uses, sampled, as every paper case was validated (and records before ``auto``
+# stay as they were).
 AUTO = "auto"
-IMEX_UP_TO_SAMPLE_RATE_HZ = 12_000.0
+IMEX_UP_TO_SAMPLE_RATE_HZ = 48_000.0
+IMEX_AT_DEFAULT_RTOL_UP_TO_SAMPLE_RATE_HZ = 12_000.0
 AVERAGED_UP_TO_SAMPLE_RATE_HZ = 48_000.0
+DEFAULT_RTOL = 1e-4
+IMEX_WIDE_BAND_RTOL = 1e-5
+RTOL_RANGE = (1e-10, 1e-2)
 
 
 def auto_method(sample_rate_hz: float) -> str:
@@ -36,25 +41,37 @@ def auto_method(sample_rate_hz: float) -> str:
     return "ark436l2sa" if sample_rate_hz <= IMEX_UP_TO_SAMPLE_RATE_HZ else "dopri5"
 
 
+def auto_rtol(sample_rate_hz: float, method: str) -> float:
+    """The relative tolerance ``simulation.rtol: auto`` takes for ``method`` at this sensor
+    rate: ark436l2sa's long steps need 1e-5 above a 12 kHz sensor, everything else 1e-4."""
+    wide_band = sample_rate_hz > IMEX_AT_DEFAULT_RTOL_UP_TO_SAMPLE_RATE_HZ
+    return IMEX_WIDE_BAND_RTOL if method == "ark436l2sa" and wide_band else DEFAULT_RTOL
+
+
 def auto_acceleration(sample_rate_hz: float) -> str:
     """The recording ``simulation.acceleration: auto`` takes at this sensor rate."""
     return "averaged" if sample_rate_hz <= AVERAGED_UP_TO_SAMPLE_RATE_HZ else "sampled"
 
 
-# what a scenario took before ``auto`` existed, when it named neither (see ``Scenario``'s dump)
-LEGACY_CHOICE = {"method": "dopri5", "acceleration": "sampled"}
+# what a scenario took before ``auto`` existed, when it named none of them (see
+# ``Scenario``'s dump)
+LEGACY_CHOICE = {"method": "dopri5", "acceleration": "sampled", "rtol": DEFAULT_RTOL}
 
 
 class SimulationSpec(_Model):
     """``simulation:``: the record's length, the integrator and its tolerances, and how
-    accelerations are recorded (``method_at``, ``acceleration_at`` resolve ``auto``)."""
+    accelerations are recorded (``method_at``, ``rtol_at``, ``acceleration_at`` resolve
+    ``auto``)."""
 
     duration_s: Annotated[float, Field(gt=0, le=100)] = Field(description="length of the record, s")
     warmup_s: Annotated[float, Field(ge=0, le=10)] = Field(
         0.01, description="simulated before the record starts and dropped, s"
     )
-    rtol: Annotated[float, Field(ge=1e-10, le=1e-2)] = Field(
-        1e-4, description="relative tolerance of the integrator (absolute ones scale with it)"
+    rtol: Annotated[float, Field(ge=RTOL_RANGE[0], le=RTOL_RANGE[1])] | Literal["auto"] = Field(
+        AUTO,
+        description="relative tolerance of the integrator (absolute ones scale with it): auto"
+        " (1e-5 for ark436l2sa above a 12 kHz sensor, else 1e-4: the measured choice) or a"
+        " number",
     )
     oversampling: Annotated[int, Field(ge=2, le=16)] = Field(
         4, description="integrator output rate / sample rate, before the anti-alias FIR"
@@ -64,8 +81,8 @@ class SimulationSpec(_Model):
     )
     method: Literal["auto", "dopri5", "ros34pw2", "ark436l2sa"] = Field(
         AUTO,
-        description="integrator: auto (ark436l2sa up to a 12 kHz sensor, dopri5 above: the"
-        " measured choice at the default rtol), dopri5 (explicit Dormand-Prince 5(4), the"
+        description="integrator: auto (ark436l2sa up to a 48 kHz sensor, dopri5 above: the"
+        " measured choice), dopri5 (explicit Dormand-Prince 5(4), the"
         " reference),"
         " ros34pw2 (linearly implicit Rosenbrock-W 3(2) that steps over the balls' contact"
         " modes) or ark436l2sa (additive IMEX Runge-Kutta 4(3), only the balls' spin"
@@ -83,9 +100,25 @@ class SimulationSpec(_Model):
         " recording instants); docs/model.md",
     )
 
+    @field_validator("rtol", mode="wrap")
+    @classmethod
+    def _rtol(cls, value, handler):
+        # one message for both kinds of value (pydantic gives one per branch of the union)
+        try:
+            return handler(value)
+        except ValidationError:
+            low, high = RTOL_RANGE
+            raise ValueError(f"must be auto or a number from {low:g} to {high:g}") from None
+
     def method_at(self, sample_rate_hz: float) -> str:
         """The integrator a run recording at ``sample_rate_hz`` takes."""
         return auto_method(sample_rate_hz) if self.method == AUTO else self.method
+
+    def rtol_at(self, sample_rate_hz: float) -> float:
+        """The relative tolerance a run recording at ``sample_rate_hz`` takes."""
+        if self.rtol == AUTO:
+            return auto_rtol(sample_rate_hz, self.method_at(sample_rate_hz))
+        return self.rtol
 
     def acceleration_at(self, sample_rate_hz: float) -> str:
         """How a run recording at ``sample_rate_hz`` records its accelerations."""

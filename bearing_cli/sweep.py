@@ -62,7 +62,14 @@ from .identity import PointJson, canonical_json, derive_seed, run_id_of  # noqa:
 from .identity import sha256_hex as sha256_hex
 from .limits import MAX_RUNS
 from .sampling import DISTRIBUTIONS, SampleSpec, dist_error_hint
-from .scenario import BearingSpec, Scenario, ScenarioError, format_validation_error, read_yaml
+from .scenario import (
+    AS_SET,
+    BearingSpec,
+    Scenario,
+    ScenarioError,
+    format_validation_error,
+    read_yaml,
+)
 
 RANGE_DIGITS = 12
 
@@ -373,7 +380,8 @@ def _base_for_paths(base: dict) -> tuple[dict, bool]:
     """The base scenario with every default filled in when it validates on its own (so that
     every existing path is a key), else the base as written (missing keys are created)."""
     try:
-        return Scenario.model_validate(base).model_dump(mode="json"), False
+        as_set = {AS_SET: True}  # ``auto`` stays ``auto``: a swept path may change the rate
+        return Scenario.model_validate(base).model_dump(mode="json", context=as_set), False
     except ValidationError:
         return copy.deepcopy(base), True
 

@@ -18,8 +18,8 @@ simulation:
   warmup_s: 0.02
   # The CWRU config's integrator at its 48 kHz tolerance, which covers a 20 kHz record's
   # band: the defaults before `auto` (dopri5, sampled accelerations, rtol 1e-4) are not
-  # converged on a 6205 at 300 N (docs/integrators.md), and take several times the time;
-  # at 20 kHz `auto` takes dopri5 with averaged accelerations, converged but slower
+  # converged on a 6205 at 300 N (docs/integrators.md), and take several times the time.
+  # Since session 13 `auto` takes the same at 20 kHz; named here, the runs keep their ids
   method: ark436l2sa
   acceleration: averaged
   rtol: 1.0e-5

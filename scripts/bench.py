@@ -144,11 +144,11 @@ def solve_ivp_ratio(span: float = 2e-3) -> tuple[float, float, float]:
     integrator on the same span, same method and tolerances; returns (ratio, both walls)."""
     scenario = paper_scenario(PAPER_CASES["healthy"], span)
     model = build_model(scenario)
-    atol, _ = tolerances(model.layout, scenario.simulation.rtol)
+    atol, _ = tolerances(model.layout, scenario.integration_rtol)
     f = rhs_python(model)
     t0 = time.perf_counter()
     sol = solve_ivp(
-        f, (0.0, span), model.y0, method="RK45", rtol=scenario.simulation.rtol, atol=atol
+        f, (0.0, span), model.y0, method="RK45", rtol=scenario.integration_rtol, atol=atol
     )
     wall_ref = time.perf_counter() - t0
     assert sol.success, sol.message

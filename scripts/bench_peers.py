@@ -286,7 +286,7 @@ def run_exudyn(model: Model, implicit: bool = False, wall_limit_s: float = np.in
     t0 = time.perf_counter()
     sc, mbs, sensors = exudyn_system(model, rate)
     build_s = time.perf_counter() - t0
-    settings = _settings(t_end, rate, sim.rtol, sim.max_step_s, implicit)
+    settings = _settings(t_end, rate, model.scenario.integration_rtol, sim.max_step_s, implicit)
     settings.timeIntegration.solverType = (
         exu.DynamicSolverType.GeneralizedAlpha if implicit else exu.DynamicSolverType.DOPRI5
     )
@@ -346,7 +346,7 @@ def run_bearing(scenario, repeat: int) -> Peer:
         [result.signals["outer_ring.accel_x"], result.signals["outer_ring.accel_y"]]
     )
     return Peer(
-        engine=f"bearing (numba DOPRI5, rtol {sim.rtol:g})",
+        engine=f"bearing (numba {scenario.integrator_method}, rtol {scenario.integration_rtol:g})",
         simulated_s=sim.warmup_s + sim.duration_s,
         wall_s=best,
         steps=d.accepted_steps,
@@ -409,8 +409,9 @@ def model_table(model: Model) -> str:
         ("supports, loads", "outer ring spring-damper, load, gravity", "the same"),
         (
             "integrator",
-            f"DOPRI5, rtol {sim.rtol:g}, atol per component",
-            f"DOPRI5, one atol {sim.rtol * 1e-5:g}",
+            f"{model.scenario.integrator_method}, rtol {model.scenario.integration_rtol:g},"
+            " atol per component",
+            f"DOPRI5, one atol {model.scenario.integration_rtol * 1e-5:g}",
         ),
         (
             "output",
