@@ -71,7 +71,7 @@ from ..layout import (
     X,
     Y,
 )
-from .promises import lane_count
+from .promises import lane_count, segment
 from .reference import deref
 from .surface_terms import gap_half_width, in_window
 
@@ -151,7 +151,8 @@ def race_contacts(races, pits, y, work, nd, race):
     s0 = races.traction_slip_ratio
     v_min = races.traction_min_speed_m_s
     rx, ry = y[ring + X], y[ring + Y]
-    rvx0, rvy0, rw = y[nd + ring + X], y[nd + ring + Y], y[nd + ring + PHI]
+    vel = segment(y, nd, nd)  # indexed by constants: no negative-index arithmetic
+    rvx0, rvy0, rw = vel[ring + X], vel[ring + Y], vel[ring + PHI]
     # 1-D views indexed by the loop counter alone: provably in range and contiguous, so
     # the loop vectorises without gathers (the kernel runs without reference counting)
     bx, by, bvx, bvy, bw = work[BALL_X], work[BALL_Y], work[BALL_VX], work[BALL_VY], work[BALL_SPIN]
@@ -216,7 +217,8 @@ def pocket_contacts(pockets, y, work, nd):
     clearance = pockets.clearance_m
     k_hertz = pockets.hertz_n_m15
     chi = pockets.hunt_crossley_s_m
-    cx, cy, cvx, cvy, cw = y[CAGE_X], y[CAGE_Y], y[nd + CAGE_X], y[nd + CAGE_Y], y[nd + CAGE_PHI]
+    vel = segment(y, nd, nd)  # indexed by constants: no negative-index arithmetic
+    cx, cy, cvx, cvy, cw = y[CAGE_X], y[CAGE_Y], vel[CAGE_X], vel[CAGE_Y], vel[CAGE_PHI]
     bx, by, bvx, bvy = work[BALL_X], work[BALL_Y], work[BALL_VX], work[BALL_VY]
     pocket_cos, pocket_sin = work[POCKET_COS], work[POCKET_SIN]
     force = work[CONTACT_CAGE]

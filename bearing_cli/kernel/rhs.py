@@ -68,7 +68,7 @@ from ..layout import (
     work_lanes,
 )
 from .contacts import NOT_TESTED, edge_contacts, pocket_contacts, race_contacts
-from .promises import MAX_LANES, MIN_LANES
+from .promises import MAX_LANES, MIN_LANES, segment
 from .reference import deref, params_ref
 from .surface_terms import race_surface_terms
 
@@ -119,7 +119,7 @@ def _supports_and_loads(p, y, acc, nd, outer_only):
     they ride on contacts), the housing's chain, gravity, the static load and the
     unbalance on the inner ring."""
     bodies, loads = p.bodies, p.loads
-    vel = y[nd:]  # a view indexed by k alone (no negative-index arithmetic per element)
+    vel = segment(y, nd, nd)  # a view indexed by k alone (no negative-index arithmetic)
     for k in range(FIRST_BALL_DOF):
         acc[k] = -bodies.support_stiffness[k] * y[k] - bodies.support_damping[k] * vel[k]
     if bodies.housing:
@@ -144,9 +144,9 @@ def _ball_lanes(p, y, work, nd, outer_only):
     # ball j's x, y and phi: q[FIRST_BALL_DOF + k Z + j] (the coordinate-major balls)
     bx0, by0, bphi0 = FIRST_BALL_DOF + X * z, FIRST_BALL_DOF + Y * z, FIRST_BALL_DOF + PHI * z
     # views indexed by the ball alone (no negative-index arithmetic per element)
-    qx, qy = y[bx0 : bx0 + z], y[by0 : by0 + z]
-    vx, vy = y[nd + bx0 : nd + bx0 + z], y[nd + by0 : nd + by0 + z]
-    w = y[nd + bphi0 : nd + bphi0 + z]
+    qx, qy = segment(y, bx0, z), segment(y, by0, z)
+    vx, vy = segment(y, nd + bx0, z), segment(y, nd + by0, z)
+    w = segment(y, nd + bphi0, z)
     lane_x, lane_y, lane_vx, lane_vy = work[BALL_X], work[BALL_Y], work[BALL_VX], work[BALL_VY]
     lane_spin = work[BALL_SPIN]
     for j in range(z):
@@ -209,7 +209,7 @@ def _sum_ball_forces(p, work, acc, outer_only):
     acc[OUTER_Y] -= fy_outer
     acc[OUTER_PHI] -= p.races.outer_race_radius_m * torque_outer
     # views indexed by the ball alone (no negative-index arithmetic per element)
-    ax, ay, aphi = acc[bx0 : bx0 + z], acc[by0 : by0 + z], acc[bphi0 : bphi0 + z]
+    ax, ay, aphi = segment(acc, bx0, z), segment(acc, by0, z), segment(acc, bphi0, z)
     if outer_only:
         for j in range(z):
             ax[j] = 0.0
@@ -282,8 +282,10 @@ def rhs_ref(t, y, ref, dydt, work, outer_only=False):
     # live through the whole function and were copied to its stack at every call
     # (docs/speed.md, session 10)
     nd = deref(ref).bodies.n_dof
-    acc = dydt[nd:]
-    vel = y[nd:]
+    # the velocities and accelerations: views built without numba's slice arithmetic
+    # (promises.segment), which every evaluation paid a dozen times
+    acc = segment(dydt, nd, nd)
+    vel = segment(y, nd, nd)
     for k in range(nd):
         dydt[k] = vel[k]
     _supports_and_loads(deref(ref), y, acc, nd, outer_only)
