@@ -4,7 +4,9 @@
 broken promise is undefined behaviour, not an error, so the allocation that makes it true
 checks it: these tests keep it checking, and check that the promises are made at all (that
 LLVM sees the assumption and the ``noalias`` arguments), since each only removes overlap
-tests and a lost one would change no result, only the cost."""
+tests and a lost one would change no result, only the cost. ``segment`` is a slice built
+without numba's bounds arithmetic: it must be the same view, compiled and in plain
+Python."""
 
 from __future__ import annotations
 
@@ -15,7 +17,13 @@ import pytest
 from numba import njit
 
 from bearing_cli.kernel import new_workspace
-from bearing_cli.kernel.promises import MAX_LANES, MIN_LANES, DisjointArrays, lane_count
+from bearing_cli.kernel.promises import (
+    MAX_LANES,
+    MIN_LANES,
+    DisjointArrays,
+    lane_count,
+    segment,
+)
 
 rhs_module = importlib.import_module("bearing_cli.kernel.rhs")
 
@@ -52,3 +60,20 @@ def test_the_promises_reach_llvm_and_change_no_value():
         line for line in ir.splitlines() if line.startswith("define") and "excinfo" in line
     ]
     assert "noalias" in definition.split("excinfo", 1)[1]
+
+
+@njit(_nrt=False)
+def _segment_sum_and_write(y, start, length):
+    view = segment(y, start, length)
+    view[0] = -1.0  # a view: writes reach y
+    total = 0.0
+    for j in range(view.shape[0]):
+        total += view[j]
+    return total, view.shape[0]
+
+
+def test_segment_is_the_slice_it_promises():
+    y = np.arange(10.0)
+    assert np.array_equal(segment(y, 3, 4), y[3:7])  # plain Python: the slice itself
+    total, length = _segment_sum_and_write(y, 3, 4)
+    assert length == 4 and y[3] == -1.0 and total == y[3:7].sum()

@@ -21,6 +21,7 @@ import pytest
 from numba import njit
 
 from bearing_cli.kernel import new_workspace, rhs
+from bearing_cli.kernel.reference import array_at, array_ref
 from bearing_cli.kernel.rhs import params_ref, rhs_ref
 from bearing_cli.scenario import scenario_from_dict
 from bearing_cli.simulation import build_model
@@ -73,3 +74,20 @@ def test_rhs_ref_called_by_reference_is_rhs_bit_for_bit(outer_only):
         rhs(0.0, y, model.params, dydt[i], work[i], outer_only)
     _by_reference(states, model.params, by_ref, work_ref, outer_only)
     assert np.array_equal(by_ref, dydt) and np.array_equal(work_ref, work)
+
+
+@njit(_nrt=False)
+def _through_a_pointer(y, work):
+    # the arrays as rhs_ref hands them to the kernel: data pointers, rebuilt there
+    y_again = array_at(array_ref(y), y.shape[0])
+    work_again = array_at(array_ref(work), (work.shape[0], work.shape[1]))
+    y_again[1] = 7.0
+    work_again[1, 2] = 8.0
+    return y_again.shape[0], work_again.shape[0], work_again.shape[1], work_again[2, 3]
+
+
+def test_arrays_passed_as_pointers_are_the_same_arrays():
+    y, work = np.zeros(5), np.arange(12.0).reshape(3, 4)
+    assert array_at(array_ref(y), 5) is y  # plain Python: the array itself
+    assert _through_a_pointer(y, work) == (5, 3, 4, 11.0)
+    assert y[1] == 7.0 and work[1, 2] == 8.0

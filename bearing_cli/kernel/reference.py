@@ -1,4 +1,5 @@
-"""The kernel's parameters passed by reference (compiled code): ``params_ref`` and ``deref``.
+"""The kernel's parameters and arrays passed by reference (compiled code): ``params_ref``
+and ``deref``, ``array_ref`` and ``array_at``.
 
 numba passes a tuple by value and flattened: every array of ``parameters.KernelParams`` as
 its meminfo, parent, size, item size, data pointer, shape and strides, ~470 words copied
@@ -7,12 +8,18 @@ into the argument area of every call that takes it. A compiled caller instead ta
 word; the callee reads what it needs with ``deref(ref)`` where it needs it. In plain Python
 both are the identity, so the same functions run uncompiled (``kernel.uncompiled_rhs``)
 and take ``p`` itself from Python callers.
+
+The arrays of a call go the same way for the same reason: numba passes each as seven words
+(its meminfo, parent, size, item size, data pointer, shape and strides; nine for the 2-D
+``work``), 23 for ``rhs_ref``'s three, of which the kernel reads the data pointers and two
+lengths. ``rhs_ref`` (inlined into its callers) hands the kernel ``array_ref(a)``, the data
+pointer, and the kernel rebuilds the array it describes with ``array_at``.
 """
 
 from __future__ import annotations
 
 from numba.core import cgutils, types
-from numba.extending import intrinsic, overload
+from numba.extending import intrinsic, lower_builtin, overload, type_callable
 
 
 def params_ref(p):
@@ -66,3 +73,81 @@ def _deref_compiled(ref):
     if isinstance(ref, types.CPointer):
         return lambda ref: _load(ref)
     return lambda ref: ref  # rhs_ref called from Python, with params_ref(p) = p
+
+
+def array_ref(a):
+    """The contiguous array ``a`` as one word, for ``array_at``: in compiled code the
+    pointer to its first element, in plain Python ``a`` itself. ``a`` must outlive the
+    arrays ``array_at`` rebuilds from it (they do not own its memory)."""
+    return a
+
+
+def array_at(ref, shape):
+    """The C-contiguous float array of ``shape`` (a length or a tuple of them) whose data
+    ``ref`` points to (``array_ref``); in plain Python ``ref`` itself, the array."""
+    return ref
+
+
+@intrinsic
+def _data_pointer(typingctx, a):
+    """The pointer to ``a``'s first element."""
+    if not (isinstance(a, types.Array) and a.layout == "C"):
+        return None
+
+    def codegen(context, builder, signature, args):
+        return context.make_array(a)(context, builder, args[0]).data
+
+    return types.CPointer(a.dtype)(a), codegen
+
+
+@overload(array_ref, inline="always")
+def _array_ref_compiled(a):
+    return lambda a: _data_pointer(a)
+
+
+# ``array_at`` is typed and lowered in place: an ``overload`` is compiled as a function of
+# its own, and numba refuses one that returns a new array without reference counting
+@type_callable(array_at)
+def _type_array_at(context):
+    def typer(ref, shape):
+        if not isinstance(ref, types.CPointer):
+            return None
+        if isinstance(shape, types.Integer):
+            return types.Array(ref.dtype, 1, "C")
+        if isinstance(shape, types.UniTuple) and isinstance(shape.dtype, types.Integer):
+            return types.Array(ref.dtype, shape.count, "C")
+        return None
+
+    return typer
+
+
+@lower_builtin(array_at, types.CPointer, types.Integer)
+@lower_builtin(array_at, types.CPointer, types.UniTuple)
+def _lower_array_at(context, builder, signature, args):
+    """The array struct over the data: shape and C-order strides, no owner (the kernel
+    runs without reference counting, and the caller's array keeps the memory alive)."""
+    array_type = signature.return_type
+    shape_type = signature.args[1]
+    if isinstance(shape_type, types.Integer):
+        shape = [context.cast(builder, args[1], shape_type, types.intp)]
+    else:
+        shape = [
+            context.cast(builder, n, shape_type.dtype, types.intp)
+            for n in cgutils.unpack_tuple(builder, args[1])
+        ]
+    itemsize = context.get_abi_sizeof(context.get_data_type(array_type.dtype))
+    strides = []
+    step = context.get_constant(types.intp, itemsize)
+    for n in reversed(shape):
+        strides.insert(0, step)
+        step = builder.mul(step, n)
+    array = context.make_array(array_type)(context, builder)
+    context.populate_array(
+        array,
+        data=args[0],
+        shape=shape,
+        strides=strides,
+        itemsize=context.get_constant(types.intp, itemsize),
+        meminfo=None,
+    )
+    return array._getvalue()

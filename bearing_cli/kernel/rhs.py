@@ -69,7 +69,7 @@ from ..layout import (
 )
 from .contacts import NOT_TESTED, edge_contacts, pocket_contacts, race_contacts
 from .promises import MAX_LANES, MIN_LANES, segment
-from .reference import deref, params_ref
+from .reference import array_at, array_ref, deref, params_ref
 from .surface_terms import race_surface_terms
 
 # before the @njit(cache=True) below: the cache is keyed on this file and what it imports
@@ -274,9 +274,32 @@ def rhs(t, y, p, dydt, work, outer_only=False):
     rhs_ref(t, y, params_ref(p), dydt, work, bool(outer_only))
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+# inlined into every caller (a few instructions): the kernel below is compiled once
+@njit(cache=True, inline="always", error_model="numpy", _nrt=False)
 def rhs_ref(t, y, ref, dydt, work, outer_only=False):
-    """``rhs`` with ``ref = params_ref(p)`` in place of ``p``."""
+    """``rhs`` with ``ref = params_ref(p)`` in place of ``p``. It passes the kernel
+    (``rhs_ref_body``) each array as its data pointer (``reference.array_ref``) and the
+    lengths: 9 words where the arrays themselves were 23 (seven or nine each), pushed at
+    every call. ``dydt`` has ``y``'s length."""
+    rhs_ref_body(
+        t,
+        ref,
+        array_ref(y),
+        array_ref(dydt),
+        y.shape[0],
+        array_ref(work),
+        work.shape[1],
+        bool(outer_only),
+    )
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def rhs_ref_body(t, ref, y_at, dydt_at, n_state, work_at, lanes, outer_only):
+    """``rhs_ref``'s kernel: ``y``, ``dydt`` (``n_state`` long) and ``work`` (``lanes``
+    wide) are rebuilt from their data pointers (``reference.array_at``)."""
+    y = array_at(y_at, n_state)
+    dydt = array_at(dydt_at, n_state)
+    work = array_at(work_at, (N_WORK_ROWS, lanes))
     # each pass reads its parameters from ``ref`` where it runs (``deref``: a load of only
     # the fields it uses). Loaded once at entry, the ~100 fields all the passes read stayed
     # live through the whole function and were copied to its stack at every call
