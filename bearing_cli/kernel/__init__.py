@@ -42,10 +42,11 @@ Modules
 * ``contacts`` -- the force laws (Hertz with Hunt-Crossley damping, traction) and one pass
   per contact type: races, pockets, edge elements;
 * ``surface_terms`` -- contact angles and what the faults put on the surfaces there.
-* ``reference`` -- the parameters passed by reference between compiled functions
-  (``params_ref``, ``deref``).
+* ``reference`` -- the parameters and arrays passed by reference between compiled
+  functions (``params_ref``, ``deref``, ``array_ref``, ``array_at``).
 * ``promises`` -- what the compiled code tells LLVM so that its loops need no run-time
-  overlap tests (``lane_count``, ``DisjointArrays``).
+  overlap tests (``lane_count``, ``DisjointArrays``) and its views no bounds arithmetic
+  (``segment``).
 
 The parameters ``rhs`` reads are ``parameters.KernelParams``, in groups.
 """

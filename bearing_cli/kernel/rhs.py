@@ -17,7 +17,8 @@ The first rows of ``work`` hold the contact forces and slip ratios the integrato
 record. ``rhs`` allocates nothing and is compiled without numba's reference counting
 (``_nrt=False``), which would otherwise cost as much as the physics. The compiled
 integrators call it as ``rhs_ref(t, y, params_ref(p), ...)``, the parameters passed by
-reference (``params_ref``).
+reference (``params_ref``); ``rhs_ref``, inlined into them, passes the arrays on to the
+compiled kernel ``rhs_ref_body`` as their data pointers (``reference.array_ref``).
 """
 
 from __future__ import annotations
@@ -278,9 +279,9 @@ def rhs(t, y, p, dydt, work, outer_only=False):
 @njit(cache=True, inline="always", error_model="numpy", _nrt=False)
 def rhs_ref(t, y, ref, dydt, work, outer_only=False):
     """``rhs`` with ``ref = params_ref(p)`` in place of ``p``. It passes the kernel
-    (``rhs_ref_body``) each array as its data pointer (``reference.array_ref``) and the
-    lengths: 9 words where the arrays themselves were 23 (seven or nine each), pushed at
-    every call. ``dydt`` has ``y``'s length."""
+    (``rhs_ref_body``) each array as its data pointer (``reference.array_ref``), with
+    the two lengths it reads: 5 words where the arrays themselves were 23 (seven or nine
+    each), most of them pushed on the stack at every call. ``dydt`` has ``y``'s length."""
     rhs_ref_body(
         t,
         ref,
