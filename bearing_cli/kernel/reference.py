@@ -76,15 +76,16 @@ def _deref_compiled(ref):
 
 
 def array_ref(a):
-    """The contiguous array ``a`` as one word, for ``array_at``: in compiled code the
-    pointer to its first element, in plain Python ``a`` itself. ``a`` must outlive the
-    arrays ``array_at`` rebuilds from it (they do not own its memory)."""
+    """The C-contiguous array ``a`` as one word, for ``array_at``: in compiled code the
+    pointer to its first element (other layouts are refused when typed), in plain Python
+    ``a`` itself. ``a`` must outlive the arrays ``array_at`` rebuilds from it (they do not
+    own its memory)."""
     return a
 
 
 def array_at(ref, shape):
-    """The C-contiguous float array of ``shape`` (a length or a tuple of them) whose data
-    ``ref`` points to (``array_ref``); in plain Python ``ref`` itself, the array."""
+    """The C-contiguous array of ``shape`` (a length or a tuple of them) whose data ``ref``
+    points to (``array_ref``); in plain Python ``ref`` itself, the array."""
     return ref
 
 

@@ -281,7 +281,8 @@ def rhs_ref(t, y, ref, dydt, work, outer_only=False):
     """``rhs`` with ``ref = params_ref(p)`` in place of ``p``. It passes the kernel
     (``rhs_ref_body``) each array as its data pointer (``reference.array_ref``), with
     the two lengths it reads: 5 words where the arrays themselves were 23 (seven or nine
-    each), most of them pushed on the stack at every call. ``dydt`` has ``y``'s length."""
+    each), most of them pushed on the stack at every call. ``dydt`` has ``y``'s length,
+    ``work`` is ``new_workspace``'s (``N_WORK_ROWS`` rows), all three C-contiguous."""
     rhs_ref_body(
         t,
         ref,
