@@ -17,7 +17,8 @@ The first rows of ``work`` hold the contact forces and slip ratios the integrato
 record. ``rhs`` allocates nothing and is compiled without numba's reference counting
 (``_nrt=False``), which would otherwise cost as much as the physics. The compiled
 integrators call it as ``rhs_ref(t, y, params_ref(p), ...)``, the parameters passed by
-reference (``params_ref``).
+reference (``params_ref``); ``rhs_ref``, inlined into them, passes the arrays on to the
+compiled kernel ``rhs_ref_body`` as their data pointers (``reference.array_ref``).
 """
 
 from __future__ import annotations
@@ -68,8 +69,8 @@ from ..layout import (
     work_lanes,
 )
 from .contacts import NOT_TESTED, edge_contacts, pocket_contacts, race_contacts
-from .promises import MAX_LANES, MIN_LANES
-from .reference import deref, params_ref
+from .promises import MAX_LANES, MIN_LANES, segment
+from .reference import array_at, array_ref, deref, params_ref
 from .surface_terms import race_surface_terms
 
 # before the @njit(cache=True) below: the cache is keyed on this file and what it imports
@@ -119,7 +120,7 @@ def _supports_and_loads(p, y, acc, nd, outer_only):
     they ride on contacts), the housing's chain, gravity, the static load and the
     unbalance on the inner ring."""
     bodies, loads = p.bodies, p.loads
-    vel = y[nd:]  # a view indexed by k alone (no negative-index arithmetic per element)
+    vel = segment(y, nd, nd)  # a view indexed by k alone (no negative-index arithmetic)
     for k in range(FIRST_BALL_DOF):
         acc[k] = -bodies.support_stiffness[k] * y[k] - bodies.support_damping[k] * vel[k]
     if bodies.housing:
@@ -144,9 +145,9 @@ def _ball_lanes(p, y, work, nd, outer_only):
     # ball j's x, y and phi: q[FIRST_BALL_DOF + k Z + j] (the coordinate-major balls)
     bx0, by0, bphi0 = FIRST_BALL_DOF + X * z, FIRST_BALL_DOF + Y * z, FIRST_BALL_DOF + PHI * z
     # views indexed by the ball alone (no negative-index arithmetic per element)
-    qx, qy = y[bx0 : bx0 + z], y[by0 : by0 + z]
-    vx, vy = y[nd + bx0 : nd + bx0 + z], y[nd + by0 : nd + by0 + z]
-    w = y[nd + bphi0 : nd + bphi0 + z]
+    qx, qy = segment(y, bx0, z), segment(y, by0, z)
+    vx, vy = segment(y, nd + bx0, z), segment(y, nd + by0, z)
+    w = segment(y, nd + bphi0, z)
     lane_x, lane_y, lane_vx, lane_vy = work[BALL_X], work[BALL_Y], work[BALL_VX], work[BALL_VY]
     lane_spin = work[BALL_SPIN]
     for j in range(z):
@@ -209,7 +210,7 @@ def _sum_ball_forces(p, work, acc, outer_only):
     acc[OUTER_Y] -= fy_outer
     acc[OUTER_PHI] -= p.races.outer_race_radius_m * torque_outer
     # views indexed by the ball alone (no negative-index arithmetic per element)
-    ax, ay, aphi = acc[bx0 : bx0 + z], acc[by0 : by0 + z], acc[bphi0 : bphi0 + z]
+    ax, ay, aphi = segment(acc, bx0, z), segment(acc, by0, z), segment(acc, bphi0, z)
     if outer_only:
         for j in range(z):
             ax[j] = 0.0
@@ -274,16 +275,42 @@ def rhs(t, y, p, dydt, work, outer_only=False):
     rhs_ref(t, y, params_ref(p), dydt, work, bool(outer_only))
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+# inlined into every caller (a few instructions): the kernel below is compiled once
+@njit(cache=True, inline="always", error_model="numpy", _nrt=False)
 def rhs_ref(t, y, ref, dydt, work, outer_only=False):
-    """``rhs`` with ``ref = params_ref(p)`` in place of ``p``."""
+    """``rhs`` with ``ref = params_ref(p)`` in place of ``p``. It passes the kernel
+    (``rhs_ref_body``) each array as its data pointer (``reference.array_ref``), with
+    the two lengths it reads: 5 words where the arrays themselves were 23 (seven or nine
+    each), most of them pushed on the stack at every call. ``dydt`` has ``y``'s length,
+    ``work`` is ``new_workspace``'s (``N_WORK_ROWS`` rows), all three C-contiguous."""
+    rhs_ref_body(
+        t,
+        ref,
+        array_ref(y),
+        array_ref(dydt),
+        y.shape[0],
+        array_ref(work),
+        work.shape[1],
+        bool(outer_only),
+    )
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def rhs_ref_body(t, ref, y_at, dydt_at, n_state, work_at, lanes, outer_only):
+    """``rhs_ref``'s kernel: ``y``, ``dydt`` (``n_state`` long) and ``work`` (``lanes``
+    wide) are rebuilt from their data pointers (``reference.array_at``)."""
+    y = array_at(y_at, n_state)
+    dydt = array_at(dydt_at, n_state)
+    work = array_at(work_at, (N_WORK_ROWS, lanes))
     # each pass reads its parameters from ``ref`` where it runs (``deref``: a load of only
     # the fields it uses). Loaded once at entry, the ~100 fields all the passes read stayed
     # live through the whole function and were copied to its stack at every call
     # (docs/speed.md, session 10)
     nd = deref(ref).bodies.n_dof
-    acc = dydt[nd:]
-    vel = y[nd:]
+    # the velocities and accelerations: views built without numba's slice arithmetic
+    # (promises.segment), which every evaluation paid a dozen times
+    acc = segment(dydt, nd, nd)
+    vel = segment(y, nd, nd)
     for k in range(nd):
         dydt[k] = vel[k]
     _supports_and_loads(deref(ref), y, acc, nd, outer_only)
