@@ -139,11 +139,17 @@ N_STAGES = 6
 EXPONENT = step_control.pi_exponent(3)  # PI controller on an order-3 estimate
 
 # Rows of ``Workspace.stages``: those rosenbrock's Hermite recorder reads, then the stages.
+# (``Y_STAGE`` is unused: the stages' states are ``Workspace.y_stage``, a padded vector.)
 Y, Y_NEW, F0, F1 = rosenbrock.Y, rosenbrock.Y_NEW, rosenbrock.F0, rosenbrock.F1
 Y_STAGE, ERR = rosenbrock.Y_STAGE, rosenbrock.ERR
 FIRST_STAGE = rosenbrock.N_STAGE_ROWS  # rows of F_2 .. F_6 (F_1 is F0)
 N_STAGE_ROWS = FIRST_STAGE + N_STAGES - 1
 
+# The balls' arrays (blocks, implicit parts, velocities) are padded to whole multiples of
+# this many lanes (one AVX2 vector) and their loops run over the padding: no scalar
+# remainder (9 balls were 2 vectors and a scalar ball whose set-up cost ~130 instructions
+# a loop). The padding's blocks stay zero, so its inverses are the identity.
+BALL_PAD = 4
 
 # Accepted steps between two assemblies of the balls' damping blocks ``G`` (also assembled
 # at the start of ``integrate`` and after a rejected step; docs/integrators.md).
@@ -151,24 +157,36 @@ REFRESH_EVERY = 8
 
 
 class Workspace(NamedTuple):
-    """Scratch arrays of ``integrate``: stage derivatives and states, the kernel's work
-    arrays (steps and recording instants), the Jacobian the balls' damping is read from,
-    each ball's ``G = M^-1 C`` and ``(I + h gamma G)^-1`` (3x3 on its x, y, spin
+    """Scratch arrays of ``integrate``, no two overlapping (it declares them disjoint:
+    ``kernel.promises.DisjointArrays``): stage derivatives and states, the stages' state
+    ``y_stage`` (padded: the balls' loops spill into its tail), the kernel's work arrays
+    (steps and recording instants), the Jacobian the balls' damping is read from, each
+    ball's ``G = M^-1 C`` and ``(I + h gamma G)^-1`` (3x3 on its x, y, spin
     velocities, as ``[row, column, ball]``), the implicit parts of the stages (``[stage,
-    velocity, ball]``), the balls' velocities at the step's start and a stage's increments
-    of them (``[velocity, ball]``); ``refresh_every``: the accepted steps between two
-    assemblies of ``G``."""
+    velocity, ball]``), the balls' x, y and spin velocities at the step's start and a
+    stage's increments of them (the balls padded to ``BALL_PAD``); ``refresh_every``: the
+    accepted steps between two assemblies of ``G``."""
 
     stages: np.ndarray
+    y_stage: np.ndarray
     contact: np.ndarray
     contact_tmp: np.ndarray
     jacobian: contact_jacobian.Jacobian
     relaxation: np.ndarray
     solve: np.ndarray
     implicit: np.ndarray
-    start_velocities: np.ndarray
-    velocity_increments: np.ndarray
+    vx: np.ndarray
+    vy: np.ndarray
+    vw: np.ndarray
+    dx: np.ndarray
+    dy: np.ndarray
+    dw: np.ndarray
     refresh_every: int
+
+
+def padded_balls(n_balls: int) -> int:
+    """The balls' lanes in ``Workspace``: ``n_balls`` up to a multiple of ``BALL_PAD``."""
+    return -(-n_balls // BALL_PAD) * BALL_PAD
 
 
 def new_workspace(layout: StateLayout, refresh_every: int = REFRESH_EVERY) -> Workspace:
@@ -177,16 +195,19 @@ def new_workspace(layout: StateLayout, refresh_every: int = REFRESH_EVERY) -> Wo
     if refresh_every < 1:
         raise ValueError(f"refresh_every must be at least 1, got {refresh_every}")
     z = layout.n_balls
+    zp = padded_balls(z)
+    # the velocities and increments as rows of one block: disjoint, close in the caches
+    ball_vectors = np.zeros((6, zp))
     return Workspace(
         np.zeros((N_STAGE_ROWS, layout.n_state)),
+        np.zeros(layout.n_state + zp - z),
         kernel.new_workspace(z),
         kernel.new_workspace(z),
         contact_jacobian.new_jacobian(layout),
-        np.zeros((N_BODY_DOF, N_BODY_DOF, z)),
-        np.zeros((N_BODY_DOF, N_BODY_DOF, z)),
-        np.zeros((N_STAGES, N_BODY_DOF, z)),
-        np.zeros((N_BODY_DOF, z)),
-        np.zeros((N_BODY_DOF, z)),
+        np.zeros((N_BODY_DOF, N_BODY_DOF, zp)),
+        np.zeros((N_BODY_DOF, N_BODY_DOF, zp)),
+        np.zeros((N_STAGES, N_BODY_DOF, zp)),
+        *ball_vectors,
         int(refresh_every),
     )
 
@@ -196,7 +217,8 @@ def ball_relaxation(y, ref, work, jac, g):
     """``g[:, :, j] = M_j^-1 C_j``: ball ``j``'s damping block (traction slopes in its slip
     directions, the contact dampers along the normals; ``contact_jacobian``) over its mass
     and inertia, at ``y`` (``work``: the kernel's output at ``y``; ``ref``: the parameters
-    by reference, ``params_ref``, or the parameters themselves)."""
+    by reference, ``params_ref``, or the parameters themselves). Lanes past the balls are
+    left as they are (zero)."""
     contact_jacobian.assemble_ball_damping(y, ref, work, jac)
     bodies = deref(ref).bodies
     z = bodies.n_balls
@@ -208,10 +230,19 @@ def ball_relaxation(y, ref, work, jac, g):
                 g[r, c, j] = w * jac.damping.ball[j, r, c]
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, inline="always", _nrt=False)
+def _ball_lanes(a):
+    """The balls' lanes of ``a`` (its last axis), as LLVM sees it a whole number of
+    ``BALL_PAD``, so that the loops over them need no scalar remainder."""
+    return a.shape[-1] & -BALL_PAD
+
+
+# inlined into ``integrate`` (DisjointArrays, error_model="numpy"): the loop over the balls
+# vectorises (the division's zero test kept it scalar, 736 instructions a step)
+@njit(cache=True, inline="always", _nrt=False, error_model="numpy")
 def factor_stages(g, hg, solve):
-    """``solve[:, :, j] = (I + hg g[:, :, j])^-1`` (3x3, by cofactors)."""
-    for j in range(g.shape[2]):
+    """``solve[:, :, j] = (I + hg g[:, :, j])^-1`` (3x3, by cofactors), every lane."""
+    for j in range(_ball_lanes(g)):
         m00 = 1.0 + hg * g[0, 0, j]
         m01 = hg * g[0, 1, j]
         m02 = hg * g[0, 2, j]
@@ -237,77 +268,90 @@ def factor_stages(g, hg, solve):
 
 
 @njit(cache=True, inline="always", _nrt=False)
-def _stage(s, h, st, implicit, g, solve, v, dv, nd, z):
-    """Fill ``st[Y_STAGE]`` with stage ``s`` (>= 1) and ``implicit[s]`` with its implicit
-    part: the explicit sums, then a 3x3 solve per ball on its velocities (``v``: theirs at
-    the step's start, ``_start_velocities``; the increments into ``dv``, both ``[velocity,
-    ball]``)."""
-    y, y_stage = st[Y], st[Y_STAGE]
+def _ball_rows(a, v0, z, lanes):
+    """Views of ``lanes`` entries of ``a`` from the first ball of each of the balls' three
+    velocity rows (``v0``: the first row's start, ``z`` balls a row), indexed by the ball
+    alone (``a[v0 + j]`` took negative-index tests) and made once per ``integrate``: per
+    stage their bounds tests cost ~40 instructions."""
+    return a[v0 : v0 + lanes], a[v0 + z : v0 + z + lanes], a[v0 + 2 * z : v0 + 2 * z + lanes]
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def _stage(s, h, st, y_stage, sv, implicit, g, solve, w, z):
+    """Fill ``y_stage`` with stage ``s`` (>= 1) and ``implicit[s]`` with its implicit
+    part: the explicit sums, then a 3x3 solve per ball on its velocities (``sv``: the
+    stage's x, y and spin velocities, ``_ball_rows`` of ``y_stage`` with every lane; ``w``:
+    the workspace, whose ``vx``, ``vy``, ``vw`` hold them at the step's start,
+    ``_start_velocities``; the increments into ``dx``, ``dy``, ``dw``)."""
+    y = st[Y]
     for i in range(y.shape[0]):
         acc = A_E[s, 0] * st[F0, i]
         for m in range(1, s):
             acc += A_E[s, m] * st[FIRST_STAGE + m - 1, i]
         y_stage[i] = y[i] + h * acc
-    vx, vy, w = v[0], v[1], v[2]
-    # the stage's ball velocities as views indexed by the ball alone (no negative-index
-    # checks)
-    v0 = nd + FIRST_BALL_DOF
-    sx = y_stage[v0 : v0 + z]
-    sy = y_stage[v0 + z : v0 + 2 * z]
-    sw = y_stage[v0 + 2 * z : v0 + 3 * z]
+    vx, vy, vw, dx, dy, dw = w.vx, w.vy, w.vw, w.dx, w.dy, w.dw
+    zp = _ball_lanes(vx)
+    # a row's lanes past the balls read the next row (or y_stage's tail), and only feed
+    # those lanes
+    sx, sy, sw = sv
     # two loops: one that reads the earlier stages' implicit parts, one that writes this
     # stage's, so that neither needs overlap tests between the rows of ``implicit``
     # (with them, LLVM left stages 4 and 5 scalar)
-    for j in range(z):
+    for j in range(zp):
         d0 = sx[j] - vx[j]
         d1 = sy[j] - vy[j]
-        d2 = sw[j] - w[j]
+        d2 = sw[j] - vw[j]
         for m in range(1, s):  # the first stage's implicit part is zero
             d0 += h * A_DIFF[s, m] * implicit[m, 0, j]
             d1 += h * A_DIFF[s, m] * implicit[m, 1, j]
             d2 += h * A_DIFF[s, m] * implicit[m, 2, j]
-        e0 = solve[0, 0, j] * d0 + solve[0, 1, j] * d1 + solve[0, 2, j] * d2
-        e1 = solve[1, 0, j] * d0 + solve[1, 1, j] * d1 + solve[1, 2, j] * d2
-        e2 = solve[2, 0, j] * d0 + solve[2, 1, j] * d1 + solve[2, 2, j] * d2
-        sx[j] = vx[j] + e0
-        sy[j] = vy[j] + e1
-        sw[j] = w[j] + e2
-        dv[0, j] = e0
-        dv[1, j] = e1
-        dv[2, j] = e2
-    for j in range(z):
-        e0, e1, e2 = dv[0, j], dv[1, j], dv[2, j]
+        dx[j] = solve[0, 0, j] * d0 + solve[0, 1, j] * d1 + solve[0, 2, j] * d2
+        dy[j] = solve[1, 0, j] * d0 + solve[1, 1, j] * d1 + solve[1, 2, j] * d2
+        dw[j] = solve[2, 0, j] * d0 + solve[2, 1, j] * d1 + solve[2, 2, j] * d2
+    for j in range(zp):
+        e0, e1, e2 = dx[j], dy[j], dw[j]
         for r in range(N_BODY_DOF):
             implicit[s, r, j] = -(g[r, 0, j] * e0 + g[r, 1, j] * e1 + g[r, 2, j] * e2)
+    # back into the state row by row, in this order: a row's padding lanes spill into the
+    # next row's first balls, which the next loop then overwrites; the last row stops at
+    # the balls (a housing's velocities follow them)
+    for j in range(zp):
+        sx[j] = vx[j] + dx[j]
+    for j in range(zp):
+        sy[j] = vy[j] + dy[j]
+    for j in range(z):
+        sw[j] = vw[j] + dw[j]
 
 
 @njit(cache=True, inline="always", _nrt=False)
-def _start_velocities(y, v, nd, z):
-    """The balls' velocities in ``y`` into ``v`` (``[velocity, ball]``): the stages read
-    them there, an array of their own, so their loops need no overlap tests against the
-    stage rows they write."""
-    v0 = nd + FIRST_BALL_DOF
-    for r in range(N_BODY_DOF):
-        vr = v[r]
-        for j in range(z):
-            vr[j] = y[v0 + r * z + j]
+def _start_velocities(yv, w, z):
+    """The balls' velocities (``yv``: ``_ball_rows`` of the state, ``z`` lanes) into
+    ``w.vx``, ``w.vy``, ``w.vw``: the stages read them there, arrays of their own, so their
+    loops need no overlap tests against the stage state they write. Their padding lanes
+    stay zero."""
+    vx, vy, vw = w.vx, w.vy, w.vw
+    yx, yy, yw = yv
+    for j in range(z):
+        vx[j] = yx[j]
+        vy[j] = yy[j]
+        vw[j] = yw[j]
 
 
 @njit(cache=True, inline="always", _nrt=False)
-def _stage_unrolled(s, h, st, implicit, g, solve, v, dv, nd, z):
+def _stage_unrolled(s, h, st, y_stage, sv, implicit, g, solve, w, z):
     """``_stage`` with a literal ``s`` in each branch: the sums over the earlier stages
     then have a known length, LLVM unrolls them and vectorises the loop over the state
     (with ``s`` a variable that loop ran scalar, a third of the step's own instructions)."""
     if s == 1:
-        _stage(1, h, st, implicit, g, solve, v, dv, nd, z)
+        _stage(1, h, st, y_stage, sv, implicit, g, solve, w, z)
     elif s == 2:
-        _stage(2, h, st, implicit, g, solve, v, dv, nd, z)
+        _stage(2, h, st, y_stage, sv, implicit, g, solve, w, z)
     elif s == 3:
-        _stage(3, h, st, implicit, g, solve, v, dv, nd, z)
+        _stage(3, h, st, y_stage, sv, implicit, g, solve, w, z)
     elif s == 4:
-        _stage(4, h, st, implicit, g, solve, v, dv, nd, z)
+        _stage(4, h, st, y_stage, sv, implicit, g, solve, w, z)
     else:
-        _stage(5, h, st, implicit, g, solve, v, dv, nd, z)
+        _stage(5, h, st, y_stage, sv, implicit, g, solve, w, z)
 
 
 @njit(cache=True, inline="always", _nrt=False)
@@ -326,18 +370,29 @@ def _combine(h, st):
 
 # error_model="numpy": no zero-divisor test per division, which kept the loop scalar (the
 # scales are positive: atol > 0)
-@njit(cache=True, error_model="numpy", _nrt=False)
-def _error_norm(st, atol, rtol):
-    """``integrator.error_norm(y, y_new, err, atol, rtol)`` of the rows of ``st``, bit for
-    bit, in two loops: the scaled errors (vectorised; they overwrite ``st[ERR]``), then
-    their squares summed in order, the one part that has to stay sequential."""
+@njit(cache=True, inline="always", error_model="numpy", _nrt=False)
+def _combine_error_norm(h, st, atol, rtol):
+    """``_combine`` and then ``integrator.error_norm(y, y_new, err, atol, rtol)``, bit for
+    bit, in three loops: ``y_new``; the squared scaled errors (into ``st[ERR]``); their
+    sum in order, the one part that has to stay sequential. (``y_new`` and the error in
+    one loop held twelve weights, which LLVM broadcast again in every iteration: 63
+    instructions per 4 components.)"""
     y, y_new, err = st[Y], st[Y_NEW], st[ERR]
     n = y.shape[0]
     for i in range(n):
-        err[i] /= atol[i] + rtol[i] * max(abs(y[i]), abs(y_new[i]))
+        dy = B[0] * st[F0, i]
+        for m in range(1, N_STAGES):
+            dy += B[m] * st[FIRST_STAGE + m - 1, i]
+        y_new[i] = y[i] + h * dy
+    for i in range(n):
+        de = E[0] * st[F0, i]
+        for m in range(1, N_STAGES):
+            de += E[m] * st[FIRST_STAGE + m - 1, i]
+        r = h * de / (atol[i] + rtol[i] * max(abs(y[i]), abs(y_new[i])))
+        err[i] = r * r
     total = 0.0
     for i in range(n):
-        total += err[i] * err[i]
+        total += err[i]
     return np.sqrt(total / n)
 
 
@@ -345,7 +400,10 @@ def _error_norm(st, atol, rtol):
 def _refresh_after_rejection(g_age, t, y, ref, full, scratch, contact, jac, g):
     """Assemble ``g`` at ``y`` again after a rejected step unless it was assembled there
     (``g_age`` 0); the stages overwrote ``contact``, so the kernel runs at ``y`` first
-    (into ``scratch``, a free row). Returns the kernel evaluations it made (0 or 1)."""
+    (into ``scratch``, a free row). Returns the kernel evaluations it made (0 or 1). (A
+    work array of its own for the step ends would keep ``y``'s output and save that
+    evaluation, but on the CWRU rig the second array tripled the L1 misses:
+    docs/speed.md, session 13.)"""
     if g_age == 0:
         return 0
     rhs_ref(t, y, ref, scratch, contact, full)
@@ -354,26 +412,30 @@ def _refresh_after_rejection(g_age, t, y, ref, full, scratch, contact, jac, g):
 
 
 # _nrt=False: the driver allocates every array (new_workspace), so no reference counting;
-# DisjointArrays: no two of its arrays overlap, so the per-ball loops vectorise
-@njit(cache=True, _nrt=False, pipeline_class=DisjointArrays)
+# DisjointArrays: no two of its arrays overlap, so the per-ball loops vectorise;
+# error_model="numpy": no zero-divisor tests (every divisor is positive: the blocks'
+# determinants near 1, the error scales, the step)
+@njit(cache=True, _nrt=False, error_model="numpy", pipeline_class=DisjointArrays)
 def integrate(state, t0, t_end, params, options, recording, workspace):
     """Integrate ``state`` from ``t0`` to ``t_end`` like ``integrator.integrate`` (same
     arguments and ``StepStats``), with ARK4(3)6L[2]SA and ``workspace`` from
     ``new_workspace``."""
     atol, rtol = options.atol, options.rtol
     h_max, h_min, max_steps = options.max_step, options.min_step, options.max_steps
-    st = workspace.stages
-    contact, contact_tmp = workspace.contact, workspace.contact_tmp
-    jac, g, solve = workspace.jacobian, workspace.relaxation, workspace.solve
-    v, dv = workspace.start_velocities, workspace.velocity_increments
-    implicit = workspace.implicit
-    refresh_every = workspace.refresh_every
+    w = workspace
+    st, y_stage = w.stages, w.y_stage
+    contact, contact_tmp = w.contact, w.contact_tmp
+    jac, g, solve, implicit = w.jacobian, w.relaxation, w.solve, w.implicit
+    refresh_every = w.refresh_every
     z = params.bodies.n_balls
     nd = params.bodies.mass.shape[0]
     n = state.shape[0]
-    y, y_stage, y_new, f0, f1 = st[Y], st[Y_STAGE], st[Y_NEW], st[F0], st[F1]
+    y, y_new, f0, f1 = st[Y], st[Y_NEW], st[F0], st[F1]
     for i in range(n):
         y[i] = state[i]
+    v0 = nd + FIRST_BALL_DOF
+    sv = _ball_rows(y_stage, v0, z, _ball_lanes(w.vx))  # every lane
+    yv = _ball_rows(y, v0, z, z)
 
     t = t0
     h = min(options.first_step, h_max)
@@ -403,13 +465,12 @@ def integrate(state, t0, t_end, params, options, recording, workspace):
         if final:
             h = t_end - t
         factor_stages(g, h * GAMMA, solve)
-        _start_velocities(y, v, nd, z)
+        _start_velocities(yv, w, z)
         for s in range(1, N_STAGES):
-            _stage_unrolled(s, h, st, implicit, g, solve, v, dv, nd, z)
+            _stage_unrolled(s, h, st, y_stage, sv, implicit, g, solve, w, z)
             rhs_ref(t + C_NODES[s] * h, y_stage, ref, st[FIRST_STAGE + s - 1], contact, full)
         n_rhs += N_STAGES - 1
-        _combine(h, st)
-        en = _error_norm(st, atol, rtol)
+        en = _combine_error_norm(h, st, atol, rtol)
 
         if not np.isfinite(en):
             h *= step_control.MIN_SHRINK

@@ -10,6 +10,7 @@ a statistic that converges.
 
 from __future__ import annotations
 
+from collections import namedtuple
 from pathlib import Path
 
 import numpy as np
@@ -28,6 +29,7 @@ CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 Z = 1
 ND = FIRST_BALL_DOF + 3 * Z
 BALL_V = ND + FIRST_BALL_DOF + np.arange(3) * Z  # the ball's velocities in the state
+BallVectors = namedtuple("BallVectors", "vx vy vw dx dy dw")
 
 
 def _phi(t):
@@ -56,20 +58,39 @@ def _problem(g):
     return f, exact
 
 
+def _ball_vectors(zp):
+    """The balls' velocity and increment vectors ``_stage`` reads as ``w.vx`` ...
+    ``w.dw`` (``imex.Workspace``'s fields), ``zp`` lanes each."""
+    return BallVectors(*np.zeros((6, zp)))
+
+
+def _stage_rows(y_stage, nd, z, zp):
+    """The stage's x, y and spin velocities, ``zp`` lanes from each row's first ball
+    (``imex._ball_rows``: views)."""
+    v0 = nd + FIRST_BALL_DOF
+    return tuple(y_stage[v0 + r * z : v0 + r * z + zp] for r in range(3))
+
+
 def _step(f, t, y, h, g):
     """One ARK step from ``y`` at ``t`` with the compiled stage arithmetic; returns the new
     state and the embedded error estimate."""
+    zp = imex.padded_balls(Z)
     st = np.zeros((imex.N_STAGE_ROWS, y.shape[0]))
-    implicit = np.zeros((imex.N_STAGES, 3, Z))
-    blocks = g[:, :, None].copy()  # [row, column, ball]
-    solve = np.zeros((3, 3, Z))
-    v, dv = y[BALL_V].reshape(3, Z).copy(), np.zeros((3, Z))
+    y_stage = np.zeros(y.shape[0] + zp - Z)
+    implicit = np.zeros((imex.N_STAGES, 3, zp))
+    blocks = np.zeros((3, 3, zp))  # [row, column, ball], the padding lanes zero
+    blocks[:, :, :Z] = g[:, :, None]
+    solve = np.zeros((3, 3, zp))
+    w = _ball_vectors(zp)
     st[imex.Y] = y
     st[imex.F0] = f(t, y)
     imex.factor_stages(blocks, h * imex.GAMMA, solve)
+    for r, v in enumerate((w.vx, w.vy, w.vw)):
+        v[:Z] = y[BALL_V[r] : BALL_V[r] + Z]
+    sv = _stage_rows(y_stage, ND, Z, zp)
     for s in range(1, imex.N_STAGES):
-        imex._stage(s, h, st, implicit, blocks, solve, v, dv, ND, Z)
-        st[imex.FIRST_STAGE + s - 1] = f(t + imex.C_NODES[s] * h, st[imex.Y_STAGE])
+        imex._stage(s, h, st, y_stage, sv, implicit, blocks, solve, w, Z)
+        st[imex.FIRST_STAGE + s - 1] = f(t + imex.C_NODES[s] * h, y_stage[: y.shape[0]])
     imex._combine(h, st)
     return st[imex.Y_NEW].copy(), st[imex.ERR].copy()
 
@@ -140,36 +161,92 @@ def test_embedded_estimate_is_third_order():
     assert errs[0] / errs[1] == pytest.approx(16.0, rel=0.2)
 
 
-def test_unrolled_stages_and_two_loop_error_norm_are_bit_identical():
-    """``integrate`` runs ``_stage_unrolled`` (a literal stage index per branch, so that
-    LLVM vectorises the sums over the state) and ``_error_norm`` (the scaled errors
-    vectorised, their squares summed in order): on random stages of nine balls with blocks
-    like the CWRU rig's (to 1e6 1/s, at its 11.7 us steps) they give the very bits of
-    ``_stage`` with a variable stage index and of ``integrator.error_norm``, so the
-    records stay those of the code before them."""
+def _reference_stage(s, h, st, implicit, g, solve, v, nd, z):
+    """Stage ``s`` as ``integrate`` computed it before its ball arrays were padded (NumPy,
+    the same operations in the same order, so the same bits): the stage's state and the
+    implicit part, ``v`` the balls' velocities at the step's start as ``[velocity, ball]``."""
+    acc = imex.A_E[s, 0] * st[imex.F0]
+    for m in range(1, s):
+        acc = acc + imex.A_E[s, m] * st[imex.FIRST_STAGE + m - 1]
+    y_stage = st[imex.Y] + h * acc
+    v0 = nd + FIRST_BALL_DOF
+    sv = y_stage[v0 : v0 + 3 * z].reshape(3, z)  # a view: written below
+    d = sv - v
+    for m in range(1, s):
+        d = d + h * imex.A_DIFF[s, m] * implicit[m, :, :z]
+    e = [solve[r, 0, :z] * d[0] + solve[r, 1, :z] * d[1] + solve[r, 2, :z] * d[2] for r in range(3)]
+    sv[:] = v + np.array(e)
+    part = [-(g[r, 0, :z] * e[0] + g[r, 1, :z] * e[1] + g[r, 2, :z] * e[2]) for r in range(3)]
+    return y_stage, np.array(part)
+
+
+def test_padded_stages_factors_and_fused_error_norm_are_bit_identical():
+    """``integrate``'s step arithmetic over the balls padded to ``BALL_PAD`` lanes
+    (``factor_stages``, ``_stage_unrolled``: their loops run over the padding, the rows
+    of the stage state spill into the next one's first balls) and its fused error norm
+    give the very bits of the unpadded arithmetic and of ``_combine`` followed by
+    ``integrator.error_norm``: on random stages of nine balls with blocks like the CWRU
+    rig's (to 1e6 1/s, at its 11.7 us steps) and a housing after the balls, whose
+    velocities the last row must leave as the explicit sums wrote them. So the records
+    stay those of the code before."""
     from bearing_cli.integrator import error_norm
 
     rng = np.random.default_rng(13)
-    z = 9
-    nd = FIRST_BALL_DOF + 3 * z
+    z, zp = 9, imex.padded_balls(9)
+    nd = FIRST_BALL_DOF + 3 * z + 3  # a housing's three DoFs after the balls
+    n = 2 * nd
     h = 1.17e-5
-    g = rng.uniform(-1e5, 1e6, (3, 3, z))  # [row, column, ball]
-    solve = np.zeros((3, 3, z))
+    g = np.zeros((3, 3, zp))
+    g[:, :, :z] = rng.uniform(-1e5, 1e6, (3, 3, z))  # [row, column, ball]
+    solve = np.full((3, 3, zp), np.nan)
     imex.factor_stages(g, h * imex.GAMMA, solve)
-    st = rng.standard_normal((imex.N_STAGE_ROWS, 2 * nd)) * rng.uniform(1e-6, 1e3, 2 * nd)
-    implicit = rng.standard_normal((imex.N_STAGES, 3, z)) * 1e3
+    for j in range(z):
+        assert np.array_equal(solve[:, :, j], _cofactor_inverse(g[:, :, j], h * imex.GAMMA))
+    assert np.array_equal(solve[:, :, z:], np.broadcast_to(np.eye(3)[:, :, None], (3, 3, zp - z)))
+    st = rng.standard_normal((imex.N_STAGE_ROWS, n)) * rng.uniform(1e-6, 1e3, n)
+    y_stage = np.zeros(n + zp - z)
+    implicit = np.zeros((imex.N_STAGES, 3, zp))
+    ref_implicit = implicit.copy()
     v0 = nd + FIRST_BALL_DOF
-    v, dv = st[imex.Y, v0 : v0 + 3 * z].reshape(3, z).copy(), np.zeros((3, z))
+    w = _ball_vectors(zp)
+    v = st[imex.Y, v0 : v0 + 3 * z].reshape(3, z)
+    for r, vr in enumerate((w.vx, w.vy, w.vw)):
+        vr[:z] = v[r]
+    sv = _stage_rows(y_stage, nd, z, zp)
     for s in range(1, imex.N_STAGES):
-        ref, ref_implicit = st.copy(), implicit.copy()
-        imex._stage(s, h, ref, ref_implicit, g, solve, v, dv, nd, z)
-        imex._stage_unrolled(s, h, st, implicit, g, solve, v, dv, nd, z)
-        assert np.array_equal(st, ref) and np.array_equal(implicit, ref_implicit)
-    atol = rng.uniform(1e-10, 1e-6, 2 * nd)
-    rtol = np.full(2 * nd, 1e-4)
-    st[imex.ERR] *= 1e-7
+        ref, ref_implicit[s, :, :z] = _reference_stage(s, h, st, ref_implicit, g, solve, v, nd, z)
+        imex._stage_unrolled(s, h, st, y_stage, sv, implicit, g, solve, w, z)
+        assert np.array_equal(y_stage[:n], ref)
+        assert np.array_equal(implicit[:, :, :z], ref_implicit[:, :, :z])
+        st[imex.FIRST_STAGE + s - 1] = rng.standard_normal(n) * rng.uniform(1e-6, 1e3, n)
+    atol = rng.uniform(1e-10, 1e-6, n)
+    rtol = np.full(n, 1e-4)
+    fused = st.copy()
+    imex._combine(h, st)
     expected = error_norm(st[imex.Y], st[imex.Y_NEW], st[imex.ERR], atol, rtol)
-    assert imex._error_norm(st, atol, rtol) == expected
+    assert imex._combine_error_norm(h, fused, atol, rtol) == expected
+    assert np.array_equal(fused[imex.Y_NEW], st[imex.Y_NEW])
+
+
+def _cofactor_inverse(g, hg):
+    """``(I + hg g)^-1`` by cofactors in ``factor_stages``' order of operations."""
+    m = np.eye(3) + hg * g
+    m[0, 1], m[0, 2], m[1, 0], m[1, 2], m[2, 0], m[2, 1] = (
+        hg * g[[0, 0, 1, 1, 2, 2], [1, 2, 0, 2, 0, 1]]
+    )
+    c00 = m[1, 1] * m[2, 2] - m[1, 2] * m[2, 1]
+    c01 = m[1, 2] * m[2, 0] - m[1, 0] * m[2, 2]
+    c02 = m[1, 0] * m[2, 1] - m[1, 1] * m[2, 0]
+    inv_det = 1.0 / (m[0, 0] * c00 + m[0, 1] * c01 + m[0, 2] * c02)
+    out = np.empty((3, 3))
+    out[:, 0] = c00 * inv_det, c01 * inv_det, c02 * inv_det
+    out[0, 1] = (m[0, 2] * m[2, 1] - m[0, 1] * m[2, 2]) * inv_det
+    out[1, 1] = (m[0, 0] * m[2, 2] - m[0, 2] * m[2, 0]) * inv_det
+    out[2, 1] = (m[0, 1] * m[2, 0] - m[0, 0] * m[2, 1]) * inv_det
+    out[0, 2] = (m[0, 1] * m[1, 2] - m[0, 2] * m[1, 1]) * inv_det
+    out[1, 2] = (m[0, 2] * m[1, 0] - m[0, 0] * m[1, 2]) * inv_det
+    out[2, 2] = (m[0, 0] * m[1, 1] - m[0, 1] * m[1, 0]) * inv_det
+    return out
 
 
 def test_stiff_transient_decays():
