@@ -166,8 +166,8 @@ MUTANTS: tuple[Mutant, ...] = (
     Mutant(
         "kernel.support_damping_sign",
         K,
-        "acc[k] = -bodies.support_stiffness[k] * y[k] - bodies.support_damping[k] * y[nd + k]",
-        "acc[k] = -bodies.support_stiffness[k] * y[k] + bodies.support_damping[k] * y[nd + k]",
+        "acc[k] = -bodies.support_stiffness[k] * y[k] - bodies.support_damping[k] * vel[k]",
+        "acc[k] = -bodies.support_stiffness[k] * y[k] + bodies.support_damping[k] * vel[k]",
         (f"{FT}::test_supports_are_kelvin_voigt_springs_to_ground",),
     ),
     Mutant(
@@ -223,7 +223,7 @@ MUTANTS: tuple[Mutant, ...] = (
     Mutant(
         "kernel.race_gap_depth_left_out",
         KS,
-        "dev[j] -= depth if in_window(angle[j] - rphi, centre, half) else 0.0",
+        "dev[j] -= depth if over else 0.0",
         "dev[j] -= 0.0",
         ("tests/test_faults.py::test_gap_floor_sits_at_the_configured_depth",),
     ),
@@ -361,8 +361,8 @@ MUTANTS: tuple[Mutant, ...] = (
     Mutant(
         "imex.implicit_diagonal_dropped",
         IMEX,
-        "m00 = 1.0 + hg * g[j, 0, 0]",
-        "m00 = 1.0 + 0.0 * hg * g[j, 0, 0]",
+        "m00 = 1.0 + hg * g[0, 0, j]",
+        "m00 = 1.0 + 0.0 * hg * g[0, 0, j]",
         (f"{TI}::test_stiff_transient_decays",),
     ),
     Mutant(
