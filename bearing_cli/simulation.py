@@ -259,8 +259,11 @@ def resolved_parameters(model: Model) -> dict:
     mass = model.params.bodies.mass
     return {
         "scenario": sc.model_dump(mode="json"),
-        # the scenario dump may leave simulation.method out (stable run ids): name it here
+        # the scenario dump may leave simulation.method out or say ``auto`` (stable run
+        # ids): name what the run took here
         "integrator": sc.integrator_method,
+        "integrator_rtol": sc.integration_rtol,
+        "acceleration_recording": sc.acceleration_recording,
         "geometry": g.to_dict(),
         "masses_kg": {
             "ball": model.masses.ball.mass_kg,

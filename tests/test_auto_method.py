@@ -199,6 +199,8 @@ def test_the_record_names_the_integrator_it_took():
     sc = _scenario(12_000, duration_s=0.003, warmup_s=0.001)
     result = simulate(sc)
     assert result.parameters["integrator"] == "ark436l2sa"
+    assert result.parameters["integrator_rtol"] == 1e-4
+    assert result.parameters["acceleration_recording"] == "averaged"
     assert result.parameters["scenario"]["simulation"]["acceleration"] == "auto"
 
 
