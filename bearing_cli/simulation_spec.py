@@ -22,7 +22,7 @@ _Model = SpecModel
 # default: by the recorded band"). Accelerations are averaged up to a 48 kHz sensor:
 # sampled, a record there folds the balls' contact modes and the edge impacts into its low
 # band (docs/model.md, "How accelerations are recorded"). The method is ark436l2sa up to a
-# 48 kHz sensor, where it agrees with dopri5 at rtol 1e-6 in 2.5-4x fewer evaluations: at
+# 48 kHz sensor, where it agrees with dopri5 at rtol 1e-6 in 2-4x fewer evaluations: at
 # rtol 1e-4 up to 12 kHz; above, a defect's in-band RMS reads 0.5-1 % high at 1e-4 in every
 # seed family, so there it takes 1e-5. Above 48 kHz, dopri5 at 1e-4, the reference every
 # validation uses, sampled, as every paper case was validated (and records before ``auto``
