@@ -24,13 +24,7 @@ from pydantic import (
 from .faults import FaultSpec
 from .geometry import BearingGeometry, catalog_names, geometry_errors, lookup_bearing
 from .sensor_path import NoiseFloorSpec, SensorPathSpec
-from .simulation_spec import (
-    LEGACY_CHOICE,
-    SimulationSpec,
-    auto_acceleration,
-    auto_method,
-    auto_rtol,
-)
+from .simulation_spec import SimulationSpec
 from .spec import SpecModel
 
 
@@ -399,30 +393,10 @@ class Scenario(_Model):
     def _dump_without_added_defaults(self, handler, info):
         data = handler(self)
         simulation = data.get("simulation")
-        if not isinstance(simulation, dict) or (info.context or {}).get(AS_SET):
-            return data
-        # Where a run takes what it took before ``auto`` existed (dopri5, rtol 1e-4, sampled)
-        # and ``auto`` would take it again, the dump spells it as it was spelled then:
-        # ``method`` and ``acceleration`` left out, ``rtol`` the number. Those runs keep
-        # their ids and the dump validates back to the same run; elsewhere the fields are
-        # written as set (``auto`` included), and the runs ``auto`` changed get new ids.
-        rate = self.sensor.sample_rate_hz
-        resolved = {
-            "method": self.integrator_method,
-            "acceleration": self.acceleration_recording,
-            "rtol": self.integration_rtol,
-        }
-        by_auto = {
-            "method": auto_method(rate),
-            "acceleration": auto_acceleration(rate),
-            "rtol": auto_rtol(rate, self.integrator_method),
-        }
-        for name, legacy in LEGACY_CHOICE.items():
-            if resolved[name] == by_auto[name] == legacy:
-                if name == "rtol":
-                    simulation[name] = legacy
-                else:
-                    simulation.pop(name, None)
+        # a run's dump spells what it took before ``auto`` existed as it was spelled then
+        # (stable ids); the base a sweep edits keeps every field as set
+        if isinstance(simulation, dict) and not (info.context or {}).get(AS_SET):
+            self.simulation.spell_as_before_auto(simulation, self.sensor.sample_rate_hz)
         return data
 
     @field_validator("name")

@@ -53,9 +53,10 @@ def auto_acceleration(sample_rate_hz: float) -> str:
     return "averaged" if sample_rate_hz <= AVERAGED_UP_TO_SAMPLE_RATE_HZ else "sampled"
 
 
-# what a scenario took before ``auto`` existed, when it named none of them (see
-# ``Scenario``'s dump)
+# what a scenario took before ``auto`` existed, when it named none of them, and which of
+# them its dump wrote then (``method`` and ``acceleration`` were left out at their default)
 LEGACY_CHOICE = {"method": "dopri5", "acceleration": "sampled", "rtol": DEFAULT_RTOL}
+WRITTEN_BEFORE_AUTO = ("rtol",)
 
 
 class SimulationSpec(_Model):
@@ -125,3 +126,28 @@ class SimulationSpec(_Model):
         if self.acceleration == AUTO:
             return auto_acceleration(sample_rate_hz)
         return self.acceleration
+
+    def spell_as_before_auto(self, dumped: dict, sample_rate_hz: float) -> None:
+        """Edit ``dumped``, this section's dump, so that a run taking what it took before
+        ``auto`` existed (dopri5, rtol 1e-4, sampled), where ``auto`` would take it again,
+        is spelled as it was then: ``method`` and ``acceleration`` left out, ``rtol`` the
+        number. Those runs keep their ids and the dump validates back to the same run;
+        elsewhere the fields stay as set (``auto`` included), and the runs ``auto``
+        changed get new ids."""
+        method = self.method_at(sample_rate_hz)
+        resolved = {
+            "method": method,
+            "acceleration": self.acceleration_at(sample_rate_hz),
+            "rtol": self.rtol_at(sample_rate_hz),
+        }
+        by_auto = {
+            "method": auto_method(sample_rate_hz),
+            "acceleration": auto_acceleration(sample_rate_hz),
+            "rtol": auto_rtol(sample_rate_hz, method),
+        }
+        for name, legacy in LEGACY_CHOICE.items():
+            if resolved[name] == by_auto[name] == legacy:
+                if name in WRITTEN_BEFORE_AUTO:
+                    dumped[name] = legacy
+                else:
+                    dumped.pop(name, None)
