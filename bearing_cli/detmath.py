@@ -31,13 +31,13 @@ function           range                                          max error
 ``log``            all positive doubles (subnormals included)     < 1 ulp
 ``tanh``           all doubles                                    < 1 ulp
 ``cbrt``           all doubles                                    < 1 ulp
-``pow(x, y)``      ``x > 0``, ``|y log x| <= 40``                 < 1 ulp
+``pow(x, y)``      ``x > 0``, ``|y log x| <= 25``                 < 1 ulp
 =================  =============================================  ===========
 
 Beyond ``|x| = 2**20 pi/2`` the reduction of ``sin_cos`` loses accuracy gradually (the
 result stays deterministic); the model's angles (the cage turns ~75 rad/s) stay below 1e5
-for runs of twenty minutes. ``pow`` keeps its error near ``|y log x| 2**-58`` relative
-beyond that range. ``sin_cos`` reduces by a three-part ``pi/2`` (Cody-Waite): the first
+for runs of twenty minutes. ``pow``'s error grows beyond its range by about
+``|y log x| / 40`` ulp (its logarithm is good to ~2**-59). ``sin_cos`` reduces by a three-part ``pi/2`` (Cody-Waite): the first
 two parts have 33 bits, so ``k * part`` is exact for ``|k| < 2**20``.
 
 Use: every scalar function is ``@njit(inline="always")``, for the compiled kernel (it
@@ -72,6 +72,10 @@ INV_LN2 = 1.4426950408889634
 SQRT2 = 1.4142135623730951
 _ROUND_SHIFT = 6755399441055744.0  # 1.5 * 2**52: (v + it) - it rounds v to an integer
 _SPLIT = 134217729.0  # 2**27 + 1, Veltkamp's splitter for doubles
+_TINY = 2.2250738585072014e-308  # the smallest normal double
+# powers of two as constants (numba compiles ``2.0**-600`` to a call that can raise)
+_2_P54, _2_P500, _2_P600 = 2.0**54, 2.0**500, 2.0**600
+_2_M60, _2_M500, _2_M600 = 2.0**-60, 2.0**-500, 2.0**-600
 
 # the polynomial coefficients, constant term first (scripts/detmath_coefficients.py)
 # sin(r) = r + r^3 S(r^2) on |r| <= pi/4
@@ -169,6 +173,13 @@ def _fast_two_sum(a, b):
     """``_two_sum`` for ``|a| >= |b|`` (Dekker)."""
     s = a + b
     return s, b - (s - a)
+
+
+@njit(**_JIT)
+def _dd_add(a, a_lo, b, b_lo):
+    """The double-double sum ``(a + a_lo) + (b + b_lo)``, renormalised."""
+    s, e = _two_sum(a, b)
+    return _fast_two_sum(s, e + (a_lo + b_lo))
 
 
 @njit(**_JIT)
@@ -303,13 +314,15 @@ def atan2(y, x):
     ay = abs(y)
     big = max(ax, ay)
     # scale by a power of two so the exact products cannot overflow or lose bits
-    scale = 2.0**-600 if big > 2.0**500 else (2.0**600 if big < 2.0**-500 else 1.0)
+    scale = _2_M600 if big > _2_P500 else (_2_P600 if big < _2_M500 else 1.0)
     infinite = big == np.inf
     ax = (1.0 if ax == np.inf else 0.0) if infinite else ax * scale
     ay = (1.0 if ay == np.inf else 0.0) if infinite else ay * scale
     zero = big == 0.0
     ax = 1.0 if zero else ax  # atan2(±0, ±0): the axis the signs name
     angle = _angle(ay, 0.0, ax, 0.0, np.copysign(1.0, x) < 0.0)
+    # a ratio below 2**-60 is the angle; formed unscaled, it may be rounded subnormal
+    angle = abs(y) / abs(x) if abs(y) < _2_M60 * abs(x) and x > 0.0 else angle
     return np.copysign(angle, y) if x == x and y == y else x + y
 
 
@@ -382,20 +395,26 @@ def _log_parts(x):
     """``log x = hi + lo`` (unrounded) for positive finite ``x``: x = 2**e m,
     m in [sqrt(1/2), sqrt(2)), f = m - 1 (exact), s = f/(2 + f) and
     log(1 + f) = f - f^2/2 + s (f^2/2 + s^2 L(s^2)), with ``e ln2 + f`` and ``f^2`` exact."""
-    subnormal = x < 2.2250738585072014e-308
-    e, m = _exponent(x * 2.0**54 if subnormal else x)
+    subnormal = x < _TINY
+    e, m = _exponent(x * _2_P54 if subnormal else x)
     e = e - 54 if subnormal else e
     if m > SQRT2:
         m *= 0.5
         e += 1
     f = m - 1.0
-    s = f / (2.0 + f)
+    d, d_lo = _fast_two_sum(2.0, f)
+    s = f / d
+    p, p_lo = _two_prod(s, d)
+    s_lo = (((f - p) - p_lo) - s * d_lo) / d
     z = s * s
     ff, ff_lo = _two_prod(f, f)
-    hfsq = 0.5 * ff
-    tail = s * (hfsq + z * _poly(z, LOG_COEFFS)) - hfsq
+    inner, inner_lo = _two_sum(0.5 * ff, z * _poly(z, LOG_COEFFS))
+    inner_lo += 0.5 * ff_lo
+    t, t_lo = _two_prod(s, inner)
+    t_lo += s * inner_lo + s_lo * inner + e * LN2_LO
     hi, lo = _two_sum(e * LN2_HI, f)
-    return hi, lo + (e * LN2_LO + (tail - 0.5 * ff_lo))
+    hi, lo = _dd_add(hi, lo, -0.5 * ff, -0.5 * ff_lo)
+    return _dd_add(hi, lo, t, t_lo)
 
 
 @njit(**_JIT)
@@ -410,7 +429,7 @@ def log(x):
 @njit(**_JIT)
 def pow(x, y):  # noqa: A001 - the mathematical name, as math.pow
     """``x**y`` for ``x > 0`` as exp(y log x) in double-double: < 1 ulp while
-    ``|y log x| <= 40`` (NaN for ``x <= 0``). For ``x**0.5``, ``x**1.5``, ``x**(1/3)``
+    ``|y log x| <= 25`` (NaN for ``x <= 0``). For ``x**0.5``, ``x**1.5``, ``x**(1/3)``
     use ``sqrt``, ``x * sqrt(x)``, ``cbrt``: exact or closer."""
     if not x > 0.0 or y != y:
         return np.nan
@@ -462,8 +481,8 @@ def cbrt(x):
     ax = abs(x)
     if ax == 0.0 or ax == np.inf or x != x:
         return x
-    subnormal = ax < 2.2250738585072014e-308
-    e, m = _exponent(ax * 2.0**54 if subnormal else ax)
+    subnormal = ax < _TINY
+    e, m = _exponent(ax * _2_P54 if subnormal else ax)
     e = e - 54 if subnormal else e
     q = e // 3
     v = m * _pow2(e - 3 * q)  # in [1, 8), cbrt(v) in [1, 2)

@@ -15,6 +15,7 @@ below ~0.06 (the floor set by rounding the coefficients themselves).
 
 from __future__ import annotations
 
+import functools
 import sys
 
 import mpmath as mp
@@ -87,8 +88,12 @@ def coefficients() -> dict[str, tuple[float, ...]]:
     """name -> the coefficients as doubles, constant term first (Horner from the end)."""
     out = {}
     for name, (function, interval, count, _) in _remainders().items():
-        fitted = mp.chebyfit(lambda z, f=function, i=interval: _near(f, z, i), interval, count)
-        out[name] = tuple(float(c) for c in reversed(fitted))
+        fit = functools.partial(_near, function, interval=interval)
+        try:  # mpmath >= 1.4 orders the coefficients as asked
+            fitted = mp.chebyfit(fit, interval, count, asc=True)
+        except TypeError:
+            fitted = mp.chebyfit(fit, interval, count)[::-1]
+        out[name] = tuple(float(c) for c in fitted)
     return out
 
 
