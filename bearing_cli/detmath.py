@@ -36,9 +36,10 @@ function           range                                          max error
 
 Beyond ``|x| = 2**20 pi/2`` the reduction of ``sin_cos`` loses accuracy gradually (the
 result stays deterministic); the model's angles (the cage turns ~75 rad/s) stay below 1e5
-for runs of twenty minutes. ``pow``'s error grows beyond its range by about
-``|y log x| / 40`` ulp (its logarithm is good to ~2**-59). ``sin_cos`` reduces by a three-part ``pi/2`` (Cody-Waite): the first
-two parts have 33 bits, so ``k * part`` is exact for ``|k| < 2**20``.
+for runs of twenty minutes. ``sin_cos`` reduces by a three-part ``pi/2`` (Cody-Waite):
+the first two parts have 33 bits, so ``k * part`` is exact for ``|k| < 2**20``. ``pow``'s
+error grows beyond its range by about ``|y log x| / 40`` ulp (its logarithm is good to
+~2**-59).
 
 Use: every scalar function is ``@njit(inline="always")``, for the compiled kernel (it
 inlines, so loops over balls still vectorise), and callable from plain Python on floats.
