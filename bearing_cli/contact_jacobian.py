@@ -223,7 +223,8 @@ def _race(p, y, work, jac, nd, inner, ball_only):
         u_race = r_race * rw - vt
         ue = max(0.5 * abs(u_ball + u_race), p.races.traction_min_speed_m_s)
         s = work[rows + RACE_SLIP, j]
-        c_t = p.races.traction_coefficient * q * s0 * s0 / (ue * (s * s + s0 * s0) ** 1.5)
+        s_sq = s * s + s0 * s0  # (s^2 + s0^2)^1.5 as s_sq sqrt(s_sq): no libm pow
+        c_t = p.races.traction_coefficient * q * s0 * s0 / (ue * (s_sq * np.sqrt(s_sq)))
         if ball_only:
             _add_ball(jac.damping.ball, j, -ny, nx, sign * rb, c_t)
         else:

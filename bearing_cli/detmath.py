@@ -32,6 +32,7 @@ function           range                                          max error
 ``tanh``           all doubles                                    < 1 ulp
 ``cbrt``           all doubles                                    < 1 ulp
 ``pow(x, y)``      ``x > 0``, ``|y log x| <= 25``                 < 1 ulp
+``pow_fast(x, y)`` ``x > 0`` (plain double: a third of the cost)  (3 + |y log x|) ulp
 =================  =============================================  ===========
 
 Beyond ``|x| = 2**20 pi/2`` the reduction of ``sin_cos`` loses accuracy gradually (the
@@ -237,12 +238,13 @@ def _sin_kernel(x, y):
 
 @njit(**_JIT)
 def _cos_kernel(x, y):
-    """cos(x + y) for ``|x| <= pi/4``: ``1 - x^2/2`` with x^2 exact and the rounding of
-    the subtraction recovered, plus ``x^4 C(x^2) - x y``."""
-    z, z_lo = _two_prod(x, x)
+    """cos(x + y) for ``|x| <= pi/4``: ``1 - x^2/2`` with the rounding of the subtraction
+    recovered, plus ``x^4 C(x^2) - x y`` (an exact x^2 would gain 0.02 ulp for 15 more
+    instructions)."""
+    z = x * x
     hz = 0.5 * z
     w = 1.0 - hz
-    return w + (((1.0 - w) - hz) + (z * z * _poly(z, COS_COEFFS) - (0.5 * z_lo + x * y)))
+    return w + (((1.0 - w) - hz) + (z * z * _poly(z, COS_COEFFS) - x * y))
 
 
 @njit(**_JIT)
@@ -450,6 +452,24 @@ def pow(x, y):  # noqa: A001 - the mathematical name, as math.pow
         return np.inf
     k, hi, lo = _exp_parts(t)
     return _scale(hi + (lo + hi * t_lo), k)
+
+
+@njit(**_JIT)
+def pow_fast(x, y):
+    """``x**y`` for ``x > 0`` in plain double arithmetic, a third of ``pow``'s cost:
+    deterministic, relative error <= (3 + |y log x|) 2**-53, ``x`` below the smallest
+    normal double taken as it, ``|y log x|`` clipped at 700. For the step-size control."""
+    e, m = _exponent(max(x, _TINY))
+    e, m = (e + 1, 0.5 * m) if m > SQRT2 else (e, m)
+    f = m - 1.0
+    s = f / (2.0 + f)
+    z = s * s
+    hfsq = 0.5 * f * f
+    t = y * (e * LN2_HI + (f - (hfsq - (s * (hfsq + z * _poly(z, LOG_COEFFS)) + e * LN2_LO))))
+    t = min(700.0, max(-700.0, t))
+    k = (t * INV_LN2 + _ROUND_SHIFT) - _ROUND_SHIFT
+    r = (t - k * LN2_HI) - k * LN2_LO
+    return (1.0 + (r + r * r * _poly(r, EXP_COEFFS))) * _pow2(np.int64(k))
 
 
 @njit(**_JIT)

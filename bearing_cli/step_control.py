@@ -17,7 +17,9 @@ this module for the next step:
 
 After a rejection the next accepted step does not grow. A non-finite trial state retries
 with the step times ``MIN_SHRINK``. Every function is ``inline="always"``: the integrators'
-loops compile them in place, with the operations in the order they had there.
+loops compile them in place, with the operations in the order they had there. The powers
+are ``detmath.pow_fast`` (libm's ``pow`` differs between CPUs in the last bit, and a step size
+that differs in one bit gives another realisation of the chaotic model).
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from __future__ import annotations
 from numba import njit
 
 from . import jit_cache
+from .detmath import pow_fast
 
 jit_cache.install()
 
@@ -45,7 +48,7 @@ def pi_exponent(estimate_order: int) -> float:
 def pi_accepted(h, err, err_old, exponent, rejected_last):
     """``(h_next, err_old_next)`` after an accepted step of size ``h`` with error ``err``
     (``err_old``: the controller's memory, ``ERR_OLD_FLOOR`` at the start)."""
-    fac = (err**exponent if err > 0.0 else 0.0) / err_old**BETA / SAFETY
+    fac = (pow_fast(err, exponent) if err > 0.0 else 0.0) / pow_fast(err_old, BETA) / SAFETY
     fac = min(1.0 / MIN_SHRINK, max(1.0 / MAX_GROWTH, fac))
     h_next = h / fac
     if rejected_last:
@@ -56,14 +59,14 @@ def pi_accepted(h, err, err_old, exponent, rejected_last):
 @njit(cache=True, inline="always", _nrt=False)
 def pi_rejected(h, err, exponent):
     """The retried step after step ``h`` was rejected with error ``err > 1``."""
-    return h / min(1.0 / MIN_SHRINK, err**exponent / SAFETY)
+    return h / min(1.0 / MIN_SHRINK, pow_fast(err, exponent) / SAFETY)
 
 
 @njit(cache=True, inline="always", _nrt=False)
 def i_accepted(h, err, exponent, max_growth, rejected_last):
     """The next step after an accepted step ``h`` with error ``err`` (elementary
     controller, ``exponent`` = -1/(q+1))."""
-    fac = max_growth if err == 0.0 else min(max_growth, SAFETY * err**exponent)
+    fac = max_growth if err == 0.0 else min(max_growth, SAFETY * pow_fast(err, exponent))
     fac = max(MIN_SHRINK, fac)
     if rejected_last:
         fac = min(fac, 1.0)
@@ -73,4 +76,4 @@ def i_accepted(h, err, exponent, max_growth, rejected_last):
 @njit(cache=True, inline="always", _nrt=False)
 def i_rejected(h, err, exponent):
     """The retried step after step ``h`` was rejected with error ``err > 1``."""
-    return h * max(MIN_SHRINK, SAFETY * err**exponent)
+    return h * max(MIN_SHRINK, SAFETY * pow_fast(err, exponent))

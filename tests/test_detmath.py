@@ -133,6 +133,16 @@ def test_edge_values():
     assert dm.pow(1.0, inf) == 1.0 and math.isnan(dm.pow(-2.0, 0.5))
 
 
+def test_pow_fast_within_its_bound():
+    """pow_fast (the step-size control's power): within (3 + |y log x|) ulp."""
+    x, y = _log_uniform(1e-12, 1e12), RNG.uniform(-1, 1, N)
+    for a, b in zip(x, y, strict=True):
+        exact = mp.power(mp.mpf(a), mp.mpf(b))
+        err = float(abs(mp.mpf(dm.pow_fast(a, b)) - exact) / math.ulp(float(exact)))
+        assert err < 3 + abs(b * math.log(a)), (a, b, err)
+    assert dm.pow_fast(0.0, 0.2) == dm.pow_fast(2.2250738585072014e-308, 0.2) > 0.0
+
+
 def test_arrays_are_the_scalars_elementwise():
     a = RNG.uniform(-20, 20, (3, 5))
     assert np.array_equal(dm.sin_array(a), np.vectorize(dm.sin)(a))
@@ -180,6 +190,7 @@ def test_compiled_code_calls_no_libm_and_fuses_nothing():
     assert _libm_calls(njit(lambda x: np.sin(x) + np.arctan2(x, 2.0)), 1.0) == ["sin", "atan2"]
     probes = [(dm.sin_cos, 1.0), (dm.atan2, 1.0, 2.0), (dm.asin, 0.5), (dm.acos, 0.5)]
     probes += [(dm.exp, 1.0), (dm.log, 2.0), (dm.tanh, 0.5), (dm.cbrt, 2.0), (dm.pow, 2.0, 0.5)]
+    probes += [(dm.pow_fast, 2.0, 0.5)]
     for fn, *args in probes:
         assert _libm_calls(fn, *args) == [], fn
 
@@ -196,7 +207,8 @@ _PROBE = textwrap.dedent(
         return hashlib.sha256(np.asarray(values, dtype=np.float64).tobytes()).hexdigest()
     ours = [dm.sin_cos_array(x), dm.atan2_array(y, x), dm.exp_array(y * 100.0),
             dm.log_array(np.abs(x)), dm.pow_array(np.abs(x), y), dm.tanh_array(y),
-            dm.asin_array(y / 3.0), dm.cbrt_array(x)]
+            dm.asin_array(y / 3.0), dm.cbrt_array(x),
+            [dm.pow_fast(abs(a), b) for a, b in zip(x[:20000], y[:20000])]]
     libm = [[math.sin(v) for v in x], [math.exp(v) for v in y * 100.0],
             [math.pow(abs(a), b) for a, b in zip(x, y)], [math.atan2(b, a) for a, b in zip(x, y)]]
     print(digest(np.concatenate([np.ravel(v) for v in ours])), digest(libm))

@@ -28,6 +28,7 @@ import numpy as np
 from numba import njit
 
 from .. import jit_cache
+from ..detmath import sin_cos
 from ..layout import (
     BALL_SPIN,
     BALL_VX,
@@ -257,7 +258,7 @@ def _ring_state(y, nd, body, elements_act):
     never read)."""
     q = N_BODY_DOF * body
     phi = y[q + PHI]
-    cos_phi, sin_phi = (np.cos(phi), np.sin(phi)) if elements_act else (1.0, 0.0)
+    sin_phi, cos_phi = sin_cos(phi) if elements_act else (0.0, 1.0)
     return (
         y[q + X],
         y[q + Y],
@@ -309,9 +310,9 @@ def _ball_element(edges, m, ball, phi):
     """Element ``m`` on a ball ``(x, y, vx, vy, spin)`` turned by ``phi``: its centre,
     velocity and lever ``(x, y, vx, vy, lever_x, lever_y)``."""
     bx, by, bvx, bvy, bw = ball
-    a = edges.angle_rad[m] + phi
-    exm = bx + edges.center_radius_m[m] * np.cos(a)
-    eym = by + edges.center_radius_m[m] * np.sin(a)
+    sin_a, cos_a = sin_cos(edges.angle_rad[m] + phi)
+    exm = bx + edges.center_radius_m[m] * cos_a
+    eym = by + edges.center_radius_m[m] * sin_a
     lever_x = exm - bx
     lever_y = eym - by
     return (exm, eym, bvx - bw * lever_y, bvy + bw * lever_x, lever_x, lever_y)

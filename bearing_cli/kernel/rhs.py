@@ -27,6 +27,7 @@ import numpy as np
 from numba import njit
 
 from .. import jit_cache
+from ..detmath import sin_cos
 from ..layout import (
     BALL_SPIN,
     BALL_VX,
@@ -132,9 +133,9 @@ def _supports_and_loads(p, y, acc, nd, outer_only):
     acc[INNER_X] += loads.load_x_n
     acc[INNER_Y] += loads.load_y_n
     if loads.unbalance_n != 0.0 and not outer_only:
-        un_angle = y[INNER_PHI] + loads.unbalance_phase_rad
-        acc[INNER_X] += loads.unbalance_n * np.cos(un_angle)
-        acc[INNER_Y] += loads.unbalance_n * np.sin(un_angle)
+        sin_u, cos_u = sin_cos(y[INNER_PHI] + loads.unbalance_phase_rad)
+        acc[INNER_X] += loads.unbalance_n * cos_u
+        acc[INNER_Y] += loads.unbalance_n * sin_u
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -158,8 +159,7 @@ def _ball_lanes(p, y, work, nd, outer_only):
         lane_spin[j] = w[j]
     if not outer_only or p.faults.outer_angles:
         pockets = p.pockets
-        cos_c = np.cos(y[CAGE_PHI])
-        sin_c = np.sin(y[CAGE_PHI])
+        sin_c, cos_c = sin_cos(y[CAGE_PHI])
         for j in range(z):
             work[POCKET_COS, j] = cos_c * pockets.cos[j] - sin_c * pockets.sin[j]
             work[POCKET_SIN, j] = sin_c * pockets.cos[j] + cos_c * pockets.sin[j]

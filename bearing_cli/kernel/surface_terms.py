@@ -16,6 +16,7 @@ import numpy as np
 from numba import njit
 
 from .. import jit_cache
+from ..detmath import atan2
 from ..layout import (
     BALL_X,
     BALL_Y,
@@ -62,14 +63,14 @@ def angle_from(ux, uy, nx, ny):
     u is a unit vector in the kernel's calls). Balls stay within ~0.01 rad of their
     pocket direction; there atan(x) = x - x^3/3 + x^5/5 - x^7/7 errs by < x^9/9 (1e-19 at
     0.01, 2e-13 at the 0.05 cut-off), and it replaces an arctan2 per contact. Larger
-    offsets fall back to arctan2."""
+    offsets fall back to ``detmath.atan2``."""
     cross = ux * ny - uy * nx
     dot = ux * nx + uy * ny
     if dot > 0.0 and abs(cross) < 0.05 * dot:
         x = cross / dot
         x2 = x * x
         return x * (1.0 - x2 * (1.0 / 3.0 - x2 * (0.2 - x2 * (1.0 / 7.0))))
-    return np.arctan2(cross, dot)
+    return atan2(cross, dot)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
