@@ -25,6 +25,7 @@ import sys
 import textwrap
 from pathlib import Path
 
+import mpmath as mp
 import numpy as np
 import pytest
 from conftest import load_script
@@ -32,7 +33,6 @@ from numba import njit
 
 from bearing_cli import detmath as dm
 
-mp = pytest.importorskip("mpmath")
 mp.mp.prec = 120
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -174,25 +174,25 @@ def test_reduction_constants():
 _LIBM_NAMES = "sin|cos|sincos|tan|atan|atan2|asin|acos|exp|expm1|log|log1p|tanh|cbrt|pow"
 
 
-def _libm_calls(dispatcher, *args) -> list[str]:
-    """The libm (or SVML) functions the machine code of ``dispatcher`` names, compiled
-    here (numba keeps no assembly for cached code)."""
-    fresh = njit(error_model="numpy")(dispatcher.py_func)
+def _libm_calls(function, *args) -> list[str]:
+    """The libm (or SVML) functions the machine code of ``function`` names, compiled here
+    (numba keeps no assembly for cached code)."""
+    fresh = njit(error_model="numpy")(function)
     fresh(*args)
     (asm,) = fresh.inspect_asm().values()
-    assert "fma" not in asm.lower(), dispatcher  # a fused multiply-add would break _two_prod
+    assert "fma" not in asm.lower()  # a fused multiply-add would break _two_prod
     return re.findall(rf"(?:\$|call\w*\s+)_*((?:{_LIBM_NAMES}|__svml\w*))\b", asm)
 
 
 def test_compiled_code_calls_no_libm_and_fuses_nothing():
     """Each scalar function's machine code: no call to a libm (or SVML) function, no
     FMA instruction; the same check finds the calls of numpy's own sin and arctan2."""
-    assert _libm_calls(njit(lambda x: np.sin(x) + np.arctan2(x, 2.0)), 1.0) == ["sin", "atan2"]
+    assert _libm_calls(lambda x: np.sin(x) + np.arctan2(x, 2.0), 1.0) == ["sin", "atan2"]
     probes = [(dm.sin_cos, 1.0), (dm.atan2, 1.0, 2.0), (dm.asin, 0.5), (dm.acos, 0.5)]
     probes += [(dm.exp, 1.0), (dm.log, 2.0), (dm.tanh, 0.5), (dm.cbrt, 2.0), (dm.pow, 2.0, 0.5)]
     probes += [(dm.pow_fast, 2.0, 0.5)]
     for fn, *args in probes:
-        assert _libm_calls(fn, *args) == [], fn
+        assert _libm_calls(fn.py_func, *args) == [], fn
 
 
 _PROBE = textwrap.dedent(
@@ -226,10 +226,12 @@ def _probe(extra_env: dict) -> tuple[str, str]:
 
 
 def test_same_bits_when_glibc_picks_other_variants():
-    """detmath's results do not change under the non-FMA libm variants; libm's do (else
-    this machine cannot show the difference, and the test says so)."""
+    """detmath's results do not change under the non-FMA libm variants, while libm's do
+    (on a CPU with FMA; on one without, glibc picks the same variants in both runs and
+    the test reduces to repeatability)."""
     ours, libm = _probe({})
     ours_nofma, libm_nofma = _probe({"GLIBC_TUNABLES": "glibc.cpu.hwcaps=-AVX2,-FMA"})
     assert ours == ours_nofma
-    if libm == libm_nofma:
-        pytest.skip("libm gives the same bits with and without its FMA variants here")
+    cpuinfo = Path("/proc/cpuinfo")
+    has_fma = cpuinfo.exists() and "fma" in cpuinfo.read_text().split()
+    assert libm != libm_nofma or not has_fma  # the environment did change libm here
