@@ -17,6 +17,7 @@ hiding a lost bit (a lost bit shows as >= 1 ulp).
 
 from __future__ import annotations
 
+import ast
 import math
 import os
 import re
@@ -193,6 +194,44 @@ def test_compiled_code_calls_no_libm_and_fuses_nothing():
     probes += [(dm.pow_fast, 2.0, 0.5)]
     for fn, *args in probes:
         assert _libm_calls(fn.py_func, *args) == [], fn
+
+
+# the compiled integration path: the kernel, the integrators and what they inline
+COMPILED = ["kernel/*.py", "contact_jacobian.py", "imex.py", "integrator.py", "rosenbrock.py"]
+COMPILED += ["step_control.py", "arrow.py"]
+_LIBM = set(_LIBM_NAMES.split("|")) | {"arcsin", "arccos", "arctan", "arctan2", "log2", "log10"}
+_LIBM |= {"power", "sinh", "cosh", "hypot"}
+
+
+def _libm_uses(path: Path) -> list[str]:
+    """``np.<f>`` / ``math.<f>`` calls of a libm function and ``**`` with an exponent
+    other than a small integer literal (numba compiles those to libm's pow)."""
+    found = []
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name):
+            if node.value.id in ("np", "numpy", "math") and node.attr in _LIBM:
+                found.append(f"{path.name}:{node.lineno} {node.value.id}.{node.attr}")
+        if isinstance(node, ast.BinOp) and isinstance(node.op, ast.Pow):
+            exponent = node.right
+            if not (isinstance(exponent, ast.Constant) and isinstance(exponent.value, int)):
+                found.append(f"{path.name}:{node.lineno} **")
+    return found
+
+
+def test_the_compiled_path_uses_no_libm_function(tmp_path):
+    """The sources of the kernel and the integrators call detmath, not libm; the check
+    finds a libm call and a fractional power where there are some."""
+    package = ROOT / "bearing_cli"
+    files = [f for pattern in COMPILED for f in sorted(package.glob(pattern))]
+    assert len(files) >= 10
+    assert [use for f in files for use in _libm_uses(f)] == []
+    probe = tmp_path / "probe.py"
+    probe.write_text("a = np.arctan2(y, x) + d**1.5 + d**2 + math.exp(d)\n")
+    assert sorted(_libm_uses(probe)) == [
+        "probe.py:1 **",
+        "probe.py:1 math.exp",
+        "probe.py:1 np.arctan2",
+    ]
 
 
 _PROBE = textwrap.dedent(
