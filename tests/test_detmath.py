@@ -35,7 +35,7 @@ from numba import njit
 from bearing_cli import detmath as dm
 
 mp.mp.prec = 120
-ROOT = Path(__file__).resolve().parents[1]
+PACKAGE = Path(dm.__file__).resolve().parent  # the bearing_cli these tests import
 
 
 def _max_ulp(fn, ref, *args) -> tuple[float, tuple]:
@@ -221,8 +221,7 @@ def _libm_uses(path: Path) -> list[str]:
 def test_the_compiled_path_uses_no_libm_function(tmp_path):
     """The sources of the kernel and the integrators call detmath, not libm; the check
     finds a libm call and a fractional power where there are some."""
-    package = ROOT / "bearing_cli"
-    files = [f for pattern in COMPILED for f in sorted(package.glob(pattern))]
+    files = [f for pattern in COMPILED for f in sorted(PACKAGE.glob(pattern))]
     assert len(files) >= 10
     assert [use for f in files for use in _libm_uses(f)] == []
     probe = tmp_path / "probe.py"
@@ -256,7 +255,7 @@ _PROBE = textwrap.dedent(
 
 
 def _probe(extra_env: dict) -> tuple[str, str]:
-    env = {**os.environ, "PYTHONPATH": str(ROOT), **extra_env}
+    env = {**os.environ, "PYTHONPATH": str(PACKAGE.parent), **extra_env}
     out = subprocess.run(
         [sys.executable, "-c", _PROBE], env=env, capture_output=True, text=True, check=True
     )
