@@ -71,12 +71,38 @@ def test_static_start_is_an_equilibrium_of_ring_and_housing():
     assert model.y0[lay.pos(lay.housing_body, 1)] < 0  # sags under the load, downwards
 
 
+def _free_decay(model, rate_hz=20_000.0, n=2000):
+    """The housing's x, 0.1 s of free vibration from ``model``'s start displaced 2 um in x
+    together with the outer ring."""
+    lay = model.layout
+    for body in (lay.housing_body, 1):
+        model.y0[lay.pos(body, 0)] += 2e-6
+    raw = integrate_model(
+        model,
+        (n - 1) / rate_hz,
+        0.0,
+        1.0 / rate_hz,
+        n,
+        np.array([STATE]),
+        np.array([lay.pos(lay.housing_body, 0)]),
+    )
+    return raw.values[:, 0]
+
+
 def test_housing_on_its_support_rings_at_the_chain_frequency():
     """Free vibration of the housing, displaced 2 um together with the outer ring, no load
-    or gravity: the lower natural frequency of ring (m_o on k_o) -> housing (m_h on k_h)
-    -> ground, det(K - w^2 M) = 0, within 1 %: the balls, loose in the clearance, may
-    drag at most their 18 g along (0.45 % in frequency on 2.06 kg) and the FFT peak is
-    interpolated to 0.1 % over 0.2 s. The decay gives c_h / (2 sqrt(k_h m)) within 10 %."""
+    or gravity, from twelve independent starts (``tests/starts.py``): the lower natural
+    frequency of ring (m_o on k_o) -> housing (m_h on k_h) -> ground, det(K - w^2 M) = 0,
+    within 1 % in every start: the balls, loose in the clearance, may drag at most their
+    18 g along (0.45 % in frequency on 2.06 kg) and the FFT peak is interpolated to 0.1 %
+    over 0.1 s. The decay of the peaks between 20 and 100 ms gives c_h / (2 sqrt(k_h m))
+    within 10 % on the mean over the starts: before 20 ms the ring, displaced with the
+    housing, settles on the balls (a 2.7x faster decay), after 100 ms the amplitude
+    (~5 nm) nears the floor the rattling balls leave (~1 nm); in between one start's
+    estimate scatters by 10 % (12 starts measured, mean 1.001 of the closed form), so the
+    mean of twelve has a standard error of ~3 % and the bound is 3.4 of them."""
+    from starts import independent_start
+
     sc = _scenario(
         **{
             "operating.radial_load_n": 0.0,
@@ -84,35 +110,27 @@ def test_housing_on_its_support_rings_at_the_chain_frequency():
             "operating.shaft_speed_hz": 5.0,
         }
     )
+    rate = 20_000.0
     model = build_model(sc)
     lay = model.layout
-    for body in (lay.housing_body, 1):
-        model.y0[lay.pos(body, 0)] += 2e-6
-    rate = 20_000.0
-    n = 4000
-    raw = integrate_model(
-        model,
-        (n - 1) / rate,
-        0.0,
-        1.0 / rate,
-        n,
-        np.array([STATE]),
-        np.array([lay.pos(lay.housing_body, 0)]),
-    )
-    x = raw.values[:, 0]
     k_h = HOUSING["support"]["stiffness_x_n_per_m"]
     m_ring = model.params.bodies.mass[lay.pos(1, 0)]
     k_ring = model.params.bodies.support_stiffness[lay.pos(1, 0)]
     f_low = chain_frequencies_hz(m_ring, k_ring, HOUSING["mass_kg"], k_h)[0]
-    spectrum = np.abs(np.fft.rfft((x - x.mean()) * np.hanning(n), 16 * n))
-    freq = np.fft.rfftfreq(16 * n, 1.0 / rate)
-    assert freq[np.argmax(spectrum)] == pytest.approx(f_low, rel=0.01)
-    # damping ratio from the decay of the peaks
-    peaks, _ = find_peaks(x, distance=int(0.8 * rate / f_low))
-    slope = np.polyfit(peaks / rate, np.log(x[peaks]), 1)[0]
     m_total = HOUSING["mass_kg"] + m_ring
     zeta = HOUSING["support"]["damping_x_n_s_per_m"] / (2 * np.sqrt(k_h * m_total))
-    assert -slope / (2 * np.pi * f_low) == pytest.approx(zeta, rel=0.1)
+    ratios = []
+    for start in range(12):
+        x = _free_decay(independent_start(build_model(sc), (7, start)), rate)
+        n = x.size
+        spectrum = np.abs(np.fft.rfft((x - x.mean()) * np.hanning(n), 32 * n))
+        freq = np.fft.rfftfreq(32 * n, 1.0 / rate)
+        assert freq[np.argmax(spectrum)] == pytest.approx(f_low, rel=0.01)
+        peaks, _ = find_peaks(x, distance=int(0.8 * rate / f_low))
+        peaks = peaks[peaks >= 0.02 * rate]
+        slope = np.polyfit(peaks / rate, np.log(x[peaks]), 1)[0]
+        ratios.append(-slope / (2 * np.pi * f_low) / zeta)
+    assert np.mean(ratios) == pytest.approx(1.0, rel=0.1)
 
 
 def test_sensor_channel_is_the_housing_acceleration_times_the_gain():

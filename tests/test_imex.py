@@ -305,28 +305,35 @@ def _config_rtol(rate_hz):
     return rates["simulation.rtol"][rates["sensor.sample_rate_hz"].index(rate_hz)]
 
 
-def _cwru_runs(method, rtol, starts=4, duration_s=0.5):
+def _cwru_runs(method, rtol, starts=12, duration_s=0.5):
+    """In-band RMS of the healthy CWRU rig from ``starts`` independent starts (family 0 of
+    ``tests/starts.py``: each turned by its own random 1e-6 rad angles, so the records,
+    after the config's 50 ms warm-up, are uncorrelated pieces of the attractor)."""
+    from starts import independent_start
+
     data = yaml.safe_load((CONFIGS / "cwru_6205_1797rpm.yaml").read_text())
     data.pop("sweep")
     data["faults"] = []  # healthy
     data["simulation"].update(duration_s=duration_s, method=method, rtol=rtol)
     sc = scenario_from_dict(data, "cwru healthy")
-    out = []
-    for k in range(starts):
-        model = build_model(sc)
-        model.y0[model.layout.pos(2, 2)] += 1e-4 * k  # the cage angle
-        out.append(_in_band_rms(simulate_model(model)))
-    return np.array(out)
+    return np.array(
+        [
+            _in_band_rms(simulate_model(independent_start(build_model(sc), (0, k))))
+            for k in range(starts)
+        ]
+    )
 
 
 def test_cwru_in_band_rms_agrees_with_the_reference():
-    """The CWRU rig at 12 kHz (healthy, 0.5 s from four starts, the cage turned by 1e-4
-    rad steps; nearby starts part within a few ms): the mean in-band RMS of the two
-    outer-ring channels from ark436l2sa at the config's 12 kHz rtol (1e-4) and from dopri5
-    at rtol 1e-6 (the
-    converged reference, docs/integrators.md) differ by less than three standard errors of
-    their difference, estimated from the same starts (the statistic's own scatter: a 0.3 %
-    false-alarm rate if the means were normal), and by less than 6 %."""
+    """The CWRU rig at 12 kHz (healthy, 0.5 s from twelve independent starts): the mean
+    in-band RMS of the two outer-ring channels from ark436l2sa at the config's 12 kHz rtol
+    (1e-4) and from dopri5 at rtol 1e-6 (the converged reference, docs/integrators.md)
+    differ by less than three standard errors of their difference, estimated from the same
+    starts (Welch's t with ~22 degrees of freedom: a 0.7 % false-alarm rate), and by less
+    than 6 %. One start's RMS scatters by 4.6 % (8 starts of each method, measured), so the
+    difference of two 12-start means has a standard error of ~1.9 % and 6 % is 3.2 of them.
+    (The starts were once the cage turned by 1e-4 rad steps from one point: correlated, so
+    the test passed or failed with the realisation of that point.)"""
     ref = _cwru_runs("dopri5", 1e-6)
     ark = _cwru_runs(imex.NAME, _config_rtol(12_000))
     sem = np.sqrt(ref.var(ddof=1) / ref.size + ark.var(ddof=1) / ark.size)
