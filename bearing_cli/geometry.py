@@ -25,6 +25,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from . import detmath
 from .layout import Surface
 
 STEEL_YOUNG_MODULUS_PA = 207.5e9
@@ -151,7 +152,7 @@ def geometry_errors(g: BearingGeometry) -> list[tuple[str, str]]:
             )
         )
     if g.n_balls >= 3:
-        chord = 2 * g.pitch_radius_m * math.sin(math.pi / g.n_balls)
+        chord = 2 * g.pitch_radius_m * detmath.sin(math.pi / g.n_balls)
         if chord <= g.ball_diameter_m:
             errors.append(
                 (
@@ -170,7 +171,7 @@ def geometry_errors(g: BearingGeometry) -> list[tuple[str, str]]:
     if not (math.isfinite(g.poisson_ratio) and 0 <= g.poisson_ratio < 0.5):
         errors.append(("poisson_ratio", f"must lie in [0, 0.5), got {g.poisson_ratio:g}"))
     if g.catalog_mass_kg is not None and not errors:
-        balls = g.n_balls * g.density_kg_m3 * math.pi * g.ball_diameter_m**3 / 6.0
+        balls = g.n_balls * ball_mass_kg(g)
         least = balls / (1.0 - CAGE_MASS_SHARE)
         if not (math.isfinite(g.catalog_mass_kg) and g.catalog_mass_kg > least):
             errors.append(
@@ -185,7 +186,7 @@ def geometry_errors(g: BearingGeometry) -> list[tuple[str, str]]:
 
 def _max_balls(g: BearingGeometry) -> int:
     """Most balls of this diameter that fit on the pitch circle without overlapping."""
-    return int(math.pi / math.asin(min(1.0, g.ball_diameter_m / g.pitch_diameter_m)))
+    return int(math.pi / detmath.asin(min(1.0, g.ball_diameter_m / g.pitch_diameter_m)))
 
 
 # --- catalogue ---------------------------------------------------------------------
@@ -302,14 +303,14 @@ def kinematic_frequencies(
     ``BPFI = Z (fs - FTF)``, ``BSF = fs dm / (2 Dw) (1 - gamma^2)`` with
     ``gamma = Dw cos(alpha) / dm``.
     """
-    gamma = g.gamma * math.cos(contact_angle_rad)
+    gamma = g.gamma * detmath.cos(contact_angle_rad)
     ftf = 0.5 * shaft_hz * (1.0 - gamma)
     return KinematicFrequencies(
         shaft_hz=shaft_hz,
         ftf=ftf,
         bpfo=g.n_balls * ftf,
         bpfi=g.n_balls * (shaft_hz - ftf),
-        bsf=0.5 * shaft_hz * g.pitch_diameter_m / g.ball_diameter_m * (1.0 - gamma**2),
+        bsf=0.5 * shaft_hz * g.pitch_diameter_m / g.ball_diameter_m * (1.0 - gamma * gamma),
     )
 
 
@@ -328,9 +329,16 @@ class BearingMasses:
     cage: BodyInertia
 
 
+def ball_mass_kg(g: BearingGeometry) -> float:
+    """``rho pi Dw^3 / 6`` (the cube by multiplications: Python's ``**`` is libm's ``pow``,
+    whose last bit depends on the CPU)."""
+    dw = g.ball_diameter_m
+    return g.density_kg_m3 * math.pi * (dw * dw * dw) / 6.0
+
+
 def _annulus(r_in: float, r_out: float, width: float, density: float) -> BodyInertia:
-    mass = density * math.pi * (r_out**2 - r_in**2) * width
-    return BodyInertia(mass, 0.5 * mass * (r_in**2 + r_out**2))
+    mass = density * math.pi * (r_out * r_out - r_in * r_in) * width
+    return BodyInertia(mass, 0.5 * mass * (r_in * r_in + r_out * r_out))
 
 
 def bearing_masses(g: BearingGeometry) -> BearingMasses:
@@ -343,8 +351,8 @@ def bearing_masses(g: BearingGeometry) -> BearingMasses:
     ring mass if none is known), on the pitch circle.
     """
     rb = g.ball_radius_m
-    ball_mass = g.density_kg_m3 * math.pi * g.ball_diameter_m**3 / 6.0
-    ball = BodyInertia(ball_mass, 0.4 * ball_mass * rb**2)
+    ball_mass = ball_mass_kg(g)
+    ball = BodyInertia(ball_mass, 0.4 * ball_mass * (rb * rb))
     shoulder = SHOULDER_HEIGHT_FRACTION * g.ball_diameter_m
     inner = _annulus(0.5 * g.bore_m, g.pitch_radius_m - shoulder, g.width_m, g.density_kg_m3)
     outer = _annulus(
@@ -359,12 +367,12 @@ def bearing_masses(g: BearingGeometry) -> BearingMasses:
             outer = BodyInertia(outer.mass_kg * scale, outer.inertia_kg_m2 * scale)
     else:
         cage_mass = CAGE_MASS_SHARE * (inner.mass_kg + outer.mass_kg + g.n_balls * ball_mass)
-    cage = BodyInertia(cage_mass, cage_mass * g.pitch_radius_m**2)
+    cage = BodyInertia(cage_mass, cage_mass * (g.pitch_radius_m * g.pitch_radius_m))
     return BearingMasses(ball=ball, inner_ring=inner, outer_ring=outer, cage=cage)
 
 
 def centrifugal_force_n(g: BearingGeometry, cage_speed_hz: float) -> float:
     """Ball centrifugal force ``m_b (dm/2) omega_c^2`` on the pitch circle (Harris & Kotzalas;
     docs/model.md §5)."""
-    ball_mass = g.density_kg_m3 * math.pi * g.ball_diameter_m**3 / 6.0
-    return ball_mass * g.pitch_radius_m * (2 * np.pi * cage_speed_hz) ** 2
+    w = 2 * np.pi * cage_speed_hz
+    return ball_mass_kg(g) * g.pitch_radius_m * (w * w)

@@ -17,10 +17,40 @@ import math
 from dataclasses import dataclass
 
 from scipy.optimize import brentq
-from scipy.special import ellipe, ellipk
 
+from . import detmath
 from .geometry import BearingGeometry
 from .layout import Surface
+
+
+def complete_elliptic_integrals(m: float) -> tuple[float, float]:
+    """``(K(m), E(m))``, the complete elliptic integrals of the first and second kind of
+    parameter ``m = e^2`` in [0, 1), by the arithmetic-geometric mean (Abramowitz & Stegun
+    17.6.1-17.6.4): ``K = pi / (2 a_N)``, ``E = K (1 - sum_n 2^(n-1) c_n^2)``. Square roots
+    and basic operations only, so the Hertz constants are the same to the last bit on every
+    machine (``scipy.special.ellipk`` and ``ellipe`` call libm's ``log``); they agree with
+    those to ~1e-15."""
+    a, b = 1.0, math.sqrt(1.0 - m)
+    weight, total = 0.5, 0.5 * m  # 2^(n-1) and the sum, from c_0^2 = m
+    for _ in range(40):  # quadratic convergence: 6 steps reach 1e-16 at m = 0.9999
+        c = 0.5 * (a - b)
+        if c == 0.0:
+            break
+        a, b = 0.5 * (a + b), math.sqrt(a * b)
+        weight *= 2.0
+        total += weight * c * c
+    k = math.pi / (2.0 * a)
+    return k, k * (1.0 - total)
+
+
+def _cube_root_of_square(x: float) -> float:
+    """``x^(2/3)`` (``detmath.cbrt``: the same bits on every machine)."""
+    return detmath.cbrt(x * x)
+
+
+def _power_three_halves(x: float) -> float:
+    """``x^1.5`` as ``x sqrt(x)`` (exact basic operations; ``**`` is libm's ``pow``)."""
+    return x * math.sqrt(x)
 
 
 @dataclass(frozen=True)
@@ -62,16 +92,16 @@ def _ellipticity_exact(f_rho: float) -> float:
         return 1.0  # equal curvatures: a circular contact
 
     def residual(kappa: float) -> float:
-        m = 1.0 - 1.0 / kappa**2
-        e_int, k_int = ellipe(m), ellipk(m)
-        return ((kappa**2 + 1.0) * e_int - 2.0 * k_int) / ((kappa**2 - 1.0) * e_int) - f_rho
+        k2 = kappa * kappa
+        k_int, e_int = complete_elliptic_integrals(1.0 - 1.0 / k2)
+        return ((k2 + 1.0) * e_int - 2.0 * k_int) / ((k2 - 1.0) * e_int) - f_rho
 
     return brentq(residual, 1.0 + 1e-9, 1e4, xtol=1e-14, rtol=1e-15)
 
 
 def _reduced_modulus(young_pa: float, poisson: float) -> float:
     """``E' = E / (1 - nu^2)``, one body; both bodies equal gives ``2 / E'`` in Harris's sum."""
-    return young_pa / (1.0 - poisson**2)
+    return young_pa / (1.0 - poisson * poisson)
 
 
 def hertz_constant_exact(curv: ContactCurvature, young_pa: float, poisson: float) -> float:
@@ -82,13 +112,13 @@ def hertz_constant_exact(curv: ContactCurvature, young_pa: float, poisson: float
     """
     sum_rho = curv.curvature_sum
     kappa = _ellipticity_exact(curv.curvature_difference)
-    m = 1.0 - 1.0 / kappa**2
-    e_int, k_int = ellipe(m), ellipk(m)
-    delta_star = (2.0 * k_int / math.pi) * (math.pi / (2.0 * kappa**2 * e_int)) ** (1.0 / 3.0)
+    k2 = kappa * kappa
+    k_int, e_int = complete_elliptic_integrals(1.0 - 1.0 / k2)
+    delta_star = (2.0 * k_int / math.pi) * detmath.cbrt(math.pi / (2.0 * k2 * e_int))
     compliance = 2.0 / _reduced_modulus(young_pa, poisson)
     # delta = C * Q^(2/3)  ->  K = C^(-3/2)
-    c = delta_star * (sum_rho / 2.0) * (3.0 * compliance / (2.0 * sum_rho)) ** (2.0 / 3.0)
-    return c ** (-1.5)
+    c = delta_star * (sum_rho / 2.0) * _cube_root_of_square(3.0 * compliance / (2.0 * sum_rho))
+    return 1.0 / _power_three_halves(c)
 
 
 def contact_semi_axes_m(
@@ -102,11 +132,12 @@ def contact_semi_axes_m(
         return 0.0, 0.0
     sum_rho = curv.curvature_sum
     kappa = _ellipticity_exact(curv.curvature_difference)
-    e_int = ellipe(1.0 - 1.0 / kappa**2)
+    k2 = kappa * kappa
+    _, e_int = complete_elliptic_integrals(1.0 - 1.0 / k2)
     compliance = 2.0 / _reduced_modulus(young_pa, poisson)
-    scale = (3.0 * load_n * compliance / (2.0 * sum_rho)) ** (1.0 / 3.0)
-    a_star = (2.0 * kappa**2 * e_int / math.pi) ** (1.0 / 3.0)
-    b_star = (2.0 * e_int / (math.pi * kappa)) ** (1.0 / 3.0)
+    scale = detmath.cbrt(3.0 * load_n * compliance / (2.0 * sum_rho))
+    a_star = detmath.cbrt(2.0 * k2 * e_int / math.pi)
+    b_star = detmath.cbrt(2.0 * e_int / (math.pi * kappa))
     return a_star * scale, b_star * scale
 
 
@@ -117,7 +148,7 @@ def semi_axis_per_root_approach(curv: ContactCurvature, young_pa: float, poisson
     does not depend on the load."""
     k = hertz_constant_exact(curv, young_pa, poisson)
     a, _ = contact_semi_axes_m(curv, 1.0, young_pa, poisson)
-    return a / math.sqrt(k ** (-2.0 / 3.0))  # delta(1 N) = K^(-2/3)
+    return a / math.sqrt(1.0 / _cube_root_of_square(k))  # delta(1 N) = K^(-2/3)
 
 
 def hertz_constant_brewe_hamrock(curv: ContactCurvature, young_pa: float, poisson: float) -> float:
@@ -127,13 +158,13 @@ def hertz_constant_brewe_hamrock(curv: ContactCurvature, young_pa: float, poisso
     r_eq = 1.0 / curv.curvature_sum
     # E' of the pair: 2 / E' = sum (1 - nu^2) / E  ->  E' = E / (1 - nu^2) for equal bodies
     e_prime = _reduced_modulus(young_pa, poisson)
-    kappa = 1.0339 * (ry / rx) ** 0.636
+    log_ratio = detmath.log(ry / rx)
+    kappa = 1.0339 * detmath.exp(0.636 * log_ratio)  # (ry / rx)^0.636
     e_int = 1.0003 + 0.5968 * rx / ry
-    k_int = 1.5277 + 0.6023 * math.log(ry / rx)
-    c = k_int * ((9.0 / (2.0 * e_int * r_eq)) * (1.0 / (math.pi * kappa * e_prime)) ** 2) ** (
-        1.0 / 3.0
-    )
-    return c ** (-1.5)
+    k_int = 1.5277 + 0.6023 * log_ratio
+    inv = 1.0 / (math.pi * kappa * e_prime)
+    c = k_int * detmath.cbrt((9.0 / (2.0 * e_int * r_eq)) * (inv * inv))
+    return 1.0 / _power_three_halves(c)
 
 
 def hertz_constant(g: BearingGeometry, race: Surface, method: str = "exact") -> float:
@@ -148,12 +179,15 @@ def hertz_constant(g: BearingGeometry, race: Surface, method: str = "exact") -> 
 
 def series_constant(k_inner: float, k_outer: float) -> float:
     """Both contacts of one ball in series: ``K_n = (K_i^(-2/3) + K_o^(-2/3))^(-3/2)``."""
-    return (k_inner ** (-2.0 / 3.0) + k_outer ** (-2.0 / 3.0)) ** -1.5
+    compliance = 1.0 / _cube_root_of_square(k_inner) + 1.0 / _cube_root_of_square(k_outer)
+    return 1.0 / _power_three_halves(compliance)
 
 
 def sphere_on_flat_constant(
     radius_m: float, young_pa: float, poisson: float, flat_young_pa: float, flat_poisson: float
 ) -> float:
     """``K = (4/3) E* sqrt(R)`` of a sphere on a flat (used for the cage pockets)."""
-    e_star = 1.0 / ((1 - poisson**2) / young_pa + (1 - flat_poisson**2) / flat_young_pa)
+    e_star = 1.0 / (
+        (1 - poisson * poisson) / young_pa + (1 - flat_poisson * flat_poisson) / flat_young_pa
+    )
     return 4.0 / 3.0 * e_star * math.sqrt(radius_m)

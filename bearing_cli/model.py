@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import detmath
 from .faults import fault_arrays
 from .geometry import BearingGeometry, BearingMasses, bearing_masses, kinematic_frequencies
 from .housing import OuterSupport, static_outer_support
@@ -55,7 +56,8 @@ class KinematicStart:
 
 
 def _hertz_deflection(load_n: float, k_hertz: float) -> float:
-    return (max(load_n, 0.0) / k_hertz) ** (2.0 / 3.0)
+    q = max(load_n, 0.0) / k_hertz
+    return detmath.cbrt(q * q)
 
 
 def _orbit(scenario: Scenario, g: BearingGeometry) -> KinematicStart:
@@ -87,7 +89,8 @@ def _static_start(
     gravity = gravity_vector(op)
     load = radial_load_vector(op)
     phase = p.loads.unbalance_phase_rad
-    unbalance = op.unbalance_n * np.array([math.cos(phase), math.sin(phase)])
+    sin_phase, cos_phase = detmath.sin_cos(phase)
+    unbalance = op.unbalance_n * np.array([cos_phase, sin_phase])
     outer_support = static_outer_support(layout, mass, stiffness, gravity)
     k_in, k_out = p.races.inner_hertz_n_m15, p.races.outer_hertz_n_m15
     problem = StaticProblem(
@@ -97,7 +100,7 @@ def _static_start(
         outer_race_radius_m=ro,
         inner_hertz_n_m15=k_in,
         outer_hertz_n_m15=k_out,
-        centrifugal_n=ball_m * r_orbit * cage_w**2,
+        centrifugal_n=ball_m * r_orbit * (cage_w * cage_w),
         ball_weight_n=ball_m * gravity,
         inner_force_n=load + unbalance + mass[layout.pos(INNER_RING, X)] * gravity,
         outer_force_n=mass[layout.pos(OUTER_RING, X)] * gravity + outer_support.extra_force_n,
@@ -156,7 +159,7 @@ def initial_state(
     for j in range(layout.n_balls):
         b = FIRST_BALL_BODY + j
         x, y = static.ball_xy_m[j]
-        r = math.hypot(x, y)
+        r = math.sqrt(x * x + y * y)
         y0[layout.pos(b, X)] = x
         y0[layout.pos(b, Y)] = y
         y0[layout.vel(b, X)] = -cage_w * y

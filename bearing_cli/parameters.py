@@ -27,6 +27,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from . import detmath
 from .faults import FaultArrays
 from .geometry import BearingGeometry, BearingMasses
 from .hertz import hertz_constant, sphere_on_flat_constant
@@ -271,10 +272,16 @@ def pocket_params(g: BearingGeometry, contact) -> PocketParams:
         clearance_m=contact.cage_pocket_clearance_mm * 1e-3,
         hertz_n_m15=k_pocket,
         hunt_crossley_s_m=contact.cage_pocket_damping_s_per_m,
-        cos=np.cos(angles),
-        sin=np.sin(angles),
+        cos=detmath.cos_array(angles),
+        sin=detmath.sin_array(angles),
         angle_rad=angles,
     )
+
+
+def unit_vector(angle_rad: float) -> np.ndarray:
+    """``(cos a, sin a)``, the same to the last bit on every machine (``detmath``)."""
+    s, c = detmath.sin_cos(angle_rad)
+    return np.array([c, s])
 
 
 def gravity_vector(operating) -> np.ndarray:
@@ -282,14 +289,14 @@ def gravity_vector(operating) -> np.ndarray:
     gravity = np.zeros(2)
     if operating.gravity.enabled:
         a = math.radians(operating.gravity.direction_deg)
-        gravity = operating.gravity.acceleration_m_s2 * np.array([math.cos(a), math.sin(a)])
+        gravity = operating.gravity.acceleration_m_s2 * unit_vector(a)
     return gravity
 
 
 def radial_load_vector(operating) -> np.ndarray:
     """The static radial load on the inner ring (N)."""
     la = math.radians(operating.radial_load_direction_deg)
-    return operating.radial_load_n * np.array([math.cos(la), math.sin(la)])
+    return operating.radial_load_n * unit_vector(la)
 
 
 def load_params(operating, duration_s: float) -> LoadParams:
@@ -353,8 +360,8 @@ def fault_params(arrays: FaultArrays) -> FaultParams:
         edges=Edges(
             body=arrays.edge_body,
             angle_rad=arrays.edge_angle_rad,
-            cos=np.cos(arrays.edge_angle_rad),
-            sin=np.sin(arrays.edge_angle_rad),
+            cos=detmath.cos_array(arrays.edge_angle_rad),
+            sin=detmath.sin_array(arrays.edge_angle_rad),
             center_radius_m=arrays.edge_center_radius_m,
             radius_m=arrays.edge_radius_m,
             hertz_n_m15=arrays.edge_hertz_n_m15,

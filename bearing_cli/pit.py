@@ -50,6 +50,7 @@ from functools import lru_cache
 import numpy as np
 from scipy.optimize import brentq
 
+from . import detmath
 from .geometry import BearingGeometry
 from .hertz import (
     contact_semi_axes_m,
@@ -75,19 +76,52 @@ def removed_share(s_m, r_m, a_m, b_m) -> np.ndarray:
     ``s`` from the contact's centre along the rolling direction (arrays broadcast;
     ``a > 0``)."""
     s, r, a, b = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (s_m, r_m, a_m, b_m)))
-    nodes, weights = np.polynomial.legendre.leggauss(QUADRATURE_POINTS)
-    u = 0.5 * math.pi * nodes  # xi = sin(u), d xi = cos(u) du
-    xi = np.sin(u)
-    dxi = 0.5 * math.pi * weights * np.cos(u)
+    xi, dxi = _quadrature(QUADRATURE_POINTS)
     big_r = np.sqrt(np.maximum(1.0 - xi * xi, 0.0))
     s, r, a, b = (v[..., None] for v in (s, r, a, b))
     # the pit's half-chord across the track at each xi, clipped to the ellipse's (R > 0:
     # the Gauss nodes lie inside (-1, 1))
-    c = np.minimum(np.sqrt(np.maximum(r * r - (b * xi - s) ** 2, 0.0)) / a, big_r)
-    strip = c * np.sqrt(np.maximum(big_r**2 - c**2, 0.0)) + big_r**2 * np.arcsin(
+    d = b * xi - s
+    c = np.minimum(np.sqrt(np.maximum(r * r - d * d, 0.0)) / a, big_r)
+    r2 = big_r * big_r
+    strip = c * np.sqrt(np.maximum(r2 - c * c, 0.0)) + r2 * detmath.asin_array(
         np.minimum(c / big_r, 1.0)
     )
     return 1.5 / math.pi * np.sum(strip * dxi, axis=-1)
+
+
+def gauss_legendre(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Nodes (ascending) and weights of the ``n``-point Gauss-Legendre rule on [-1, 1]:
+    Newton's method on ``P_n`` by its three-term recurrence from the asymptotic starts
+    ``cos(pi (i - 1/4) / (n + 1/2))``, weights ``2 / ((1 - x^2) P_n'(x)^2)`` (Abramowitz &
+    Stegun 25.4.29). Basic operations only (``numpy.polynomial.legendre.leggauss`` takes
+    LAPACK's eigenvalues, whose last bits depend on the BLAS kernel); it agrees with that
+    to ~1e-15."""
+    x = detmath.cos_array(math.pi * (np.arange(1, n + 1) - 0.25) / (n + 0.5))
+
+    def legendre(x):  # P_n(x) and P_n'(x)
+        p0, p1 = np.ones_like(x), x.copy()
+        for k in range(2, n + 1):
+            p0, p1 = p1, ((2 * k - 1) * x * p1 - (k - 1) * p0) / k
+        return p1, n * (x * p1 - p0) / (x * x - 1.0)
+
+    for _ in range(100):  # quadratic convergence: ~5 steps
+        p, dp = legendre(x)
+        step = p / dp
+        x = x - step
+        if np.max(np.abs(step)) < 1e-15:
+            break
+    _, dp = legendre(x)
+    return x[::-1].copy(), (2.0 / ((1.0 - x * x) * dp * dp))[::-1].copy()
+
+
+@lru_cache(maxsize=4)
+def _quadrature(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """``xi = sin(u)`` at the Gauss nodes ``u`` on ``(-pi/2, pi/2)`` and the weights of
+    ``d xi = cos(u) du`` (the substitution removes the square-root ends)."""
+    nodes, weights = gauss_legendre(n)
+    u = 0.5 * math.pi * nodes
+    return detmath.sin_array(u), 0.5 * math.pi * weights * detmath.cos_array(u)
 
 
 @lru_cache(maxsize=16)
@@ -142,7 +176,7 @@ def pit_contact_force_n(
     big_a, b_over_a = ellipse_shape(g, race)
     a = big_a * math.sqrt(delta_m)
     share = float(removed_share(s_m, r_m, a, b_over_a * a))
-    return k * delta_m**1.5 * (1.0 - share)
+    return k * (delta_m * math.sqrt(delta_m)) * (1.0 - share)
 
 
 def pit_sink_m(g: BearingGeometry, race: Surface, load_n: float, r_m: float) -> float:
@@ -150,7 +184,8 @@ def pit_sink_m(g: BearingGeometry, race: Surface, load_n: float, r_m: float) -> 
     centred on a pit of radius ``r`` than on the intact race: the root of
     ``pit_contact_force_n(delta) = load`` minus ``(load / K)^(2/3)``."""
     k = hertz_constant_exact(race_curvature(g, race), g.young_modulus_pa, g.poisson_ratio)
-    intact = (load_n / k) ** (2.0 / 3.0)
+    q = load_n / k
+    intact = detmath.cbrt(q * q)
     hi = intact
     while pit_contact_force_n(g, race, hi, 0.0, r_m) < load_n:
         hi *= 2.0

@@ -31,6 +31,7 @@ import math
 
 from scipy.optimize import brentq
 
+from . import detmath
 from .geometry import BearingGeometry
 from .hertz import hertz_constant, series_constant
 from .layout import Surface
@@ -42,7 +43,9 @@ SKF_SPRING_FACTOR_KN_PER_MM = (0.005, 0.01)
 def free_contact_angle_rad(g: BearingGeometry) -> float:
     """``alpha_0``: the contact angle at which the balls take up the clearance axially."""
     a0 = (g.inner_groove_ratio + g.outer_groove_ratio - 1.0) * g.ball_diameter_m
-    return math.acos(1.0 - max(g.clearance_m, 0.0) / (2.0 * a0))
+    # acos(1 - c / (2 a0)) = 2 asin(sqrt(c / (4 a0))), exact in real arithmetic and
+    # accurate near 0 where acos loses digits; detmath: the same bits on every machine
+    return 2.0 * detmath.asin(math.sqrt(max(g.clearance_m, 0.0) / (4.0 * a0)))
 
 
 def axial_contact(g: BearingGeometry, axial_n: float) -> tuple[float, float]:
@@ -59,11 +62,11 @@ def axial_contact(g: BearingGeometry, axial_n: float) -> tuple[float, float]:
     )
 
     def load(alpha: float) -> float:
-        delta = a0 * (math.cos(alpha0) / math.cos(alpha) - 1.0)
-        return k_n * max(delta, 0.0) ** 1.5
+        delta = max(a0 * (detmath.cos(alpha0) / detmath.cos(alpha) - 1.0), 0.0)
+        return k_n * delta * math.sqrt(delta)
 
     def residual(alpha: float) -> float:
-        return g.n_balls * load(alpha) * math.sin(alpha) - axial_n
+        return g.n_balls * load(alpha) * detmath.sin(alpha) - axial_n
 
     alpha = brentq(residual, alpha0, 0.5 * math.pi - 1e-9, xtol=1e-14, rtol=1e-14)
     return alpha, load(alpha)
@@ -77,4 +80,5 @@ def equivalent_preload_clearance_m(g: BearingGeometry, axial_n: float) -> float:
     k_n = series_constant(
         hertz_constant(g, Surface.INNER_RACE), hertz_constant(g, Surface.OUTER_RACE)
     )
-    return -2.0 * (q * math.cos(alpha) / k_n) ** (2.0 / 3.0)
+    x = q * detmath.cos(alpha) / k_n
+    return -2.0 * detmath.cbrt(x * x)

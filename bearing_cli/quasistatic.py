@@ -13,6 +13,7 @@ Reference: T. A. Harris, M. N. Kotzalas, *Rolling Bearing Analysis* 5th ed., ch.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -21,7 +22,8 @@ from numba import njit
 from scipy.optimize import brentq, least_squares
 
 # absolute: scripts/bench_start.py loads this file outside its package to time another tree
-from bearing_cli import jit_cache
+from bearing_cli import detmath, jit_cache
+from bearing_cli.hertz import series_constant
 
 jit_cache.install()
 
@@ -62,12 +64,12 @@ def _contacts(ball_xy, inner_xy, outer_xy, p: StaticProblem):
     """Normal forces and unit normals (ring centre -> ball) of both contacts of each ball."""
     di = ball_xy - inner_xy
     do = ball_xy - outer_xy
-    ri = np.linalg.norm(di, axis=-1)
-    ro = np.linalg.norm(do, axis=-1)
+    ri = np.sqrt(di[..., 0] * di[..., 0] + di[..., 1] * di[..., 1])
+    ro = np.sqrt(do[..., 0] * do[..., 0] + do[..., 1] * do[..., 1])
     delta_i = np.maximum(p.inner_race_radius_m + p.ball_radius_m - ri, 0.0)
     delta_o = np.maximum(ro + p.ball_radius_m - p.outer_race_radius_m, 0.0)
-    qi = p.inner_hertz_n_m15 * delta_i**1.5
-    qo = p.outer_hertz_n_m15 * delta_o**1.5
+    qi = p.inner_hertz_n_m15 * (delta_i * np.sqrt(delta_i))  # d^1.5 without libm's pow
+    qo = p.outer_hertz_n_m15 * (delta_o * np.sqrt(delta_o))
     return qi, qo, di / ri[..., None], do / ro[..., None]
 
 
@@ -115,8 +117,8 @@ def _ball_contact(bx, by, ix, iy, ox, oy, c):
     ro = np.sqrt(dox * dox + doy * doy)
     delta_i = max(c.inner_race_radius_m + c.ball_radius_m - ri, 0.0)
     delta_o = max(ro + c.ball_radius_m - c.outer_race_radius_m, 0.0)
-    qi = c.inner_hertz_n_m15 * delta_i**1.5
-    qo = c.outer_hertz_n_m15 * delta_o**1.5
+    qi = c.inner_hertz_n_m15 * (delta_i * np.sqrt(delta_i))
+    qo = c.outer_hertz_n_m15 * (delta_o * np.sqrt(delta_o))
     return qi, qo, dix / ri, diy / ri, dox / ro, doy / ro
 
 
@@ -152,12 +154,35 @@ def _joint_balance(u_um, e, push, r_mid, c):
     return out
 
 
+def _norm(x, y) -> float:
+    """``|(x, y)|`` by basic operations (libm's ``hypot`` differs between versions)."""
+    return float(math.sqrt(x * x + y * y))
+
+
+def _directions(psi) -> np.ndarray:
+    """``(Z, 2)`` unit vectors ``(cos psi_j, sin psi_j)`` (``detmath``: the same bits on
+    every machine)."""
+    psi = np.asarray(psi, dtype=float)
+    return np.stack([detmath.cos_array(psi), detmath.sin_array(psi)], axis=1)
+
+
+def _dot(e: np.ndarray, v) -> np.ndarray:
+    """``e @ v`` of ``(Z, 2)`` rows and a 2-vector, as ``e_x v_x + e_y v_y`` (a BLAS
+    product sums in the order its CPU-specific kernel takes)."""
+    return e[:, 0] * v[0] + e[:, 1] * v[1]
+
+
+def _two_thirds_power(x) -> np.ndarray:
+    """``x^(2/3)`` elementwise, ``x >= 0``."""
+    x = np.asarray(x, dtype=float)
+    return detmath.cbrt_array(x * x)
+
+
 def _ball_radius(psi, inner_xy, outer_xy, p: StaticProblem, races: _Races) -> float:
     """The radius at which the ball on the line ``psi`` balances its contacts (``races``:
     ``_races(p)``, made once for all the balls)."""
-    e = np.array([np.cos(psi), np.sin(psi)])
-    push = p.centrifugal_n + float(p.ball_weight_n @ e)
-    ex, ey = float(e[0]), float(e[1])
+    ey, ex = detmath.sin_cos(float(psi))
+    push = p.centrifugal_n + float(p.ball_weight_n[0] * ex + p.ball_weight_n[1] * ey)
     ix, iy, ox, oy = (float(v) for v in (*inner_xy, *outer_xy))
 
     def balance(r):
@@ -165,7 +190,7 @@ def _ball_radius(psi, inner_xy, outer_xy, p: StaticProblem, races: _Races) -> fl
 
     r_mid = 0.5 * (p.inner_race_radius_m + p.outer_race_radius_m)
     span = (p.outer_race_radius_m - p.inner_race_radius_m - 2 * p.ball_radius_m) + 2e-4
-    span += float(np.hypot(*inner_xy)) + float(np.hypot(*outer_xy))
+    span += _norm(*inner_xy) + _norm(*outer_xy)
     for _ in range(8):  # widen the bracket under extreme loads
         lo, hi = r_mid - span, r_mid + span
         f_lo, f_hi = balance(lo), balance(hi)
@@ -183,8 +208,8 @@ def _balls(inner_xy, outer_xy, p: StaticProblem) -> np.ndarray:
     races = _races(p)
     return np.array(
         [
-            _ball_radius(psi, inner_xy, outer_xy, p, races) * np.array([np.cos(psi), np.sin(psi)])
-            for psi in p.ball_angles_rad
+            _ball_radius(psi, inner_xy, outer_xy, p, races) * e
+            for psi, e in zip(p.ball_angles_rad, _directions(p.ball_angles_rad), strict=True)
         ]
     )
 
@@ -206,16 +231,17 @@ def _initial_guess_um(p: StaticProblem, take_up: float = 0.5, seat_m: float = 0.
     total = p.inner_force_n + p.outer_force_n
     k_h = p.outer_support_n_per_m
     outer = np.divide(total, k_h, out=np.zeros(2), where=k_h > 0)
-    force = float(np.hypot(*p.inner_force_n))
+    force = _norm(*p.inner_force_n)
     if force == 0.0:
         return np.concatenate([outer, outer]) * 1e6
     z = len(p.ball_angles_rad)
-    k_n = (p.inner_hertz_n_m15 ** (-2 / 3) + p.outer_hertz_n_m15 ** (-2 / 3)) ** -1.5
+    k_n = series_constant(p.inner_hertz_n_m15, p.outer_hertz_n_m15)
     play = 0.5 * (p.outer_race_radius_m - p.inner_race_radius_m - 2 * p.ball_radius_m) * 2
-    shift = take_up * play + (5.0 * force / (z * k_n)) ** (2 / 3)
+    stribeck = 5.0 * force / (z * k_n)  # (Q_max / K_n)^(2/3)
+    shift = take_up * play + detmath.cbrt(stribeck * stribeck)
     if seat_m:  # across the play to the nearest ball (it may straddle the load line)
-        psi = np.asarray(p.ball_angles_rad, dtype=float)
-        toward = np.cos(psi) * p.inner_force_n[0] / force + np.sin(psi) * p.inner_force_n[1] / force
+        e = _directions(p.ball_angles_rad)
+        toward = e[:, 0] * p.inner_force_n[0] / force + e[:, 1] * p.inner_force_n[1] / force
         shift += (take_up * play + seat_m) * (1.0 / float(toward.max()) - 1.0) + seat_m
     inner = outer + shift * p.inner_force_n / force
     return np.concatenate([inner, outer]) * 1e6
@@ -265,18 +291,18 @@ def solve_static(p: StaticProblem) -> StaticSolution:
     cases included, and with them the chaotic realisation every record and the statistical
     tests tuned on it hold (docs/speed.md)."""
     scale = 1.0 + float(np.abs(p.inner_force_n).sum() + np.abs(p.outer_force_n).sum())
-    psi = np.asarray(p.ball_angles_rad, dtype=float)
-    e = np.stack([np.cos(psi), np.sin(psi)], axis=1)
-    push = p.centrifugal_n + e @ p.ball_weight_n
+    e = _directions(p.ball_angles_rad)
+    push = p.centrifugal_n + _dot(e, p.ball_weight_n)
     r_mid = 0.5 * (p.inner_race_radius_m + p.outer_race_radius_m)
     rings = _initial_guess_um(p)
-    seat = (np.maximum(push, 1e-3) / p.outer_hertz_n_m15) ** (2 / 3)
-    on_outer = p.outer_race_radius_m - p.ball_radius_m + seat + e @ (rings[2:] * 1e-6)
+    seat = _two_thirds_power(np.maximum(push, 1e-3) / p.outer_hertz_n_m15)
+    on_outer = p.outer_race_radius_m - p.ball_radius_m + seat + _dot(e, rings[2:] * 1e-6)
     sol = _joint_solve(p, np.concatenate([rings, (on_outer - r_mid) * 1e6]), e, push, r_mid, scale)
     residual = float(np.max(np.abs(_joint_residual(sol.x, p, e, push, r_mid))))
     if residual > 1e-6 * scale:
         try:  # every ball in its own balance between the estimated rings
-            radii = np.hypot(*_balls(rings[:2] * 1e-6, rings[2:] * 1e-6, p).T)
+            xy = _balls(rings[:2] * 1e-6, rings[2:] * 1e-6, p)
+            radii = np.sqrt(xy[:, 0] * xy[:, 0] + xy[:, 1] * xy[:, 1])
         except StaticSolutionError:
             radii = None
         if radii is not None:
@@ -295,12 +321,13 @@ def solve_static(p: StaticProblem) -> StaticSolution:
             gtol=1e-10,
             max_nfev=200,
         )
-        radii = np.einsum("ij,ij->i", _balls(rough.x[:2] * 1e-6, rough.x[2:] * 1e-6, p), e)
+        xy = _balls(rough.x[:2] * 1e-6, rough.x[2:] * 1e-6, p)
+        radii = xy[:, 0] * e[:, 0] + xy[:, 1] * e[:, 1]
         u0 = np.concatenate([rough.x, (radii - r_mid) * 1e6])
         sol = _joint_solve(p, u0, e, push, r_mid, scale)
         residual = float(np.max(np.abs(_joint_residual(sol.x, p, e, push, r_mid))))
     force = np.asarray(p.inner_force_n, dtype=float)
-    across = np.array([-force[1], force[0]]) / max(float(np.hypot(*force)), 1e-300)
+    across = np.array([-force[1], force[0]]) / max(_norm(*force), 1e-300)
     for extra_m, side_m in ((1e-6, 0.0), (3e-6, 0.0), (1e-6, 1e-6), (1e-6, -1e-6)):
         if residual <= 1e-6 * scale:
             break
@@ -311,7 +338,7 @@ def solve_static(p: StaticProblem) -> StaticSolution:
         # ball has no stiffness across the load)
         rings = _initial_guess_um(p, take_up=1.0, seat_m=float(seat.max()) + extra_m)
         rings[:2] += across * side_m * 1e6  # or beside the load line, onto two balls
-        on_outer = p.outer_race_radius_m - p.ball_radius_m + seat + e @ (rings[2:] * 1e-6)
+        on_outer = p.outer_race_radius_m - p.ball_radius_m + seat + _dot(e, rings[2:] * 1e-6)
         u0 = np.concatenate([rings, (on_outer - r_mid) * 1e6])
         retry = _joint_solve(p, u0, e, push, r_mid, scale)
         retry_residual = float(np.max(np.abs(_joint_residual(retry.x, p, e, push, r_mid))))
@@ -352,7 +379,10 @@ def radial_load_distribution(
         outer_race_radius_m=geometry.outer_race_radius_m,
         inner_hertz_n_m15=hertz_constant(geometry, Surface.INNER_RACE, hertz_method),
         outer_hertz_n_m15=hertz_constant(geometry, Surface.OUTER_RACE, hertz_method),
-        centrifugal_n=ball_mass * r_orbit * (2 * np.pi * cage_speed_hz) ** 2,
+        centrifugal_n=ball_mass
+        * r_orbit
+        * (2 * np.pi * cage_speed_hz)
+        * (2 * np.pi * cage_speed_hz),
         ball_weight_n=np.zeros(2),
         inner_force_n=np.array([0.0, -radial_load_n]),
         outer_force_n=np.zeros(2),

@@ -34,12 +34,13 @@ same runs on every machine.
 
 from __future__ import annotations
 
-import math
 import warnings
 from typing import Annotated, Any, Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from . import detmath
 
 MAX_DRAWS = 1_000_000
 DIGITS = 12
@@ -81,8 +82,10 @@ class LogUniform(_Model):
         return self
 
     def ppf(self, u: np.ndarray) -> list[Any]:
-        lo, hi = math.log(self.low), math.log(self.high)
-        return [_round(min(max(v, self.low), self.high)) for v in np.exp(lo + u * (hi - lo))]
+        # detmath: the same draws on every machine (libm's log and exp differ in the last bit)
+        lo, hi = detmath.log(self.low), detmath.log(self.high)
+        values = detmath.exp_array(lo + np.asarray(u, dtype=float) * (hi - lo))
+        return [_round(min(max(float(v), self.low), self.high)) for v in values]
 
 
 class Normal(_Model):

@@ -40,6 +40,7 @@ import numpy as np
 from pydantic import Field
 from scipy import signal
 
+from . import detmath
 from .spec import SpecModel
 
 _Model = SpecModel
@@ -146,9 +147,35 @@ def mode_filter(mode: ModeSpec, rate_hz: float) -> tuple[np.ndarray, np.ndarray]
             f"mode at {mode.frequency_hz:g} Hz: needs to lie below the {nyquist:g} Hz Nyquist"
             " frequency of the rate it is applied at"
         )
-    w = 2 * rate_hz * math.tan(math.pi * mode.frequency_hz / rate_hz)  # pre-warped
+    w = _prewarped(mode.frequency_hz, rate_hz)
     two_zeta_w = 2 * mode.damping_ratio * w
-    return signal.bilinear([mode.gain * two_zeta_w, 0.0], [1.0, two_zeta_w, w * w], fs=rate_hz)
+    return _bilinear_second_order(
+        (0.0, mode.gain * two_zeta_w, 0.0), (1.0, two_zeta_w, w * w), rate_hz
+    )
+
+
+def _prewarped(frequency_hz: float, rate_hz: float) -> float:
+    """``2 fs tan(pi f / fs)``: the analog frequency the bilinear transform maps to ``f``
+    (``detmath``: the same bits on every machine, as every filter coefficient here)."""
+    s, c = detmath.sin_cos(math.pi * frequency_hz / rate_hz)
+    return 2 * rate_hz * s / c
+
+
+def _bilinear_second_order(num, den, rate_hz: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(b, a)`` of ``(n2 s^2 + n1 s + n0) / (d2 s^2 + d1 s + d0)`` under the bilinear
+    transform ``s = 2 fs (z - 1) / (z + 1)``, normalised to ``a[0] = 1``; ``num`` and ``den``
+    are ``(s^2, s, 1)`` coefficients. In closed form by basic operations (``scipy.signal``'s
+    ``bilinear`` raises ``2 fs`` to powers with libm's ``pow`` and ``butter`` places its poles
+    with numpy's complex ``exp``)."""
+    k = 2.0 * rate_hz
+    k2 = k * k
+
+    def mapped(c2, c1, c0):
+        # the z^2, z and 1 coefficients of c2 K^2 (z-1)^2 + c1 K (z^2-1) + c0 (z+1)^2
+        return (c2 * k2 + c1 * k + c0, 2.0 * (c0 - c2 * k2), c2 * k2 - c1 * k + c0)
+
+    b, a = np.array(mapped(*num)), np.array(mapped(*den))
+    return b / a[0], a / a[0]
 
 
 def path_response(path: SensorPathSpec, freq_hz: np.ndarray) -> np.ndarray:
@@ -174,7 +201,8 @@ def direct_filter(cutoff_hz: float, rate_hz: float) -> tuple[np.ndarray, np.ndar
             f"direct_cutoff_hz {cutoff_hz:g} Hz: needs to lie below the {0.5 * rate_hz:g} Hz"
             " Nyquist frequency of the rate it is applied at"
         )
-    return signal.butter(2, cutoff_hz, fs=rate_hz)
+    wc = _prewarped(cutoff_hz, rate_hz)
+    return _bilinear_second_order((0.0, 0.0, wc * wc), (1.0, math.sqrt(2.0) * wc, wc * wc), rate_hz)
 
 
 def settling_samples(path: SensorPathSpec, rate_hz: float) -> int:
@@ -218,15 +246,31 @@ def pink_noise(n: int, rate_hz: float, psd_at_1khz: float, low_hz: float, rng) -
     target = psd_at_1khz * 1000.0 / np.maximum(freq, low_hz)
     target[0] = 0.0
     # white noise of unit one-sided PSD has variance rate/2; scale each bin to the target
-    white = rng.standard_normal(n) * math.sqrt(0.5 * rate_hz)
+    white = standard_normal(rng, n) * math.sqrt(0.5 * rate_hz)
     return np.fft.irfft(np.fft.rfft(white) * np.sqrt(target), n)
+
+
+def standard_normal(rng: np.random.Generator, n: int) -> np.ndarray:
+    """``n`` standard normal samples from ``rng``'s uniform doubles by the Box-Muller
+    transform, ``sqrt(-2 ln u) (cos 2 pi v, sin 2 pi v)`` (Box & Muller 1958), with
+    ``detmath``'s ``log`` and ``sin_cos``: the same numbers on every machine (numpy's
+    ``standard_normal`` calls libm's ``exp`` and ``log1p`` in its ziggurat). The uniform
+    doubles themselves are exact (53 bits of the generator's integers)."""
+    pairs = (n + 1) // 2
+    u = rng.random((pairs, 2))
+    radius = np.sqrt(-2.0 * detmath.log_array(1.0 - u[:, 0]))  # 1 - u in (0, 1]
+    angle = 2.0 * math.pi * u[:, 1]
+    out = np.empty((pairs, 2))
+    out[:, 0] = radius * detmath.cos_array(angle)
+    out[:, 1] = radius * detmath.sin_array(angle)
+    return out.reshape(-1)[:n]
 
 
 def white_noise(n: int, rate_hz: float, psd: float, rng) -> np.ndarray:
     """Gaussian white noise of one-sided PSD ``psd`` at ``rate_hz`` (variance psd rate/2)."""
     if psd <= 0:
         return np.zeros(n)
-    return math.sqrt(psd * 0.5 * rate_hz) * rng.standard_normal(n)
+    return math.sqrt(psd * 0.5 * rate_hz) * standard_normal(rng, n)
 
 
 def sensor_signal(
@@ -248,7 +292,9 @@ def sensor_signal(
         if tone.frequency_hz < 0.5 * rate_hz:
             phase = rng.uniform(0.0, 2 * np.pi)
             out += (
-                tone.rms_m_s2 * math.sqrt(2.0) * np.sin(2 * np.pi * tone.frequency_hz * t + phase)
+                tone.rms_m_s2
+                * math.sqrt(2.0)
+                * detmath.sin_array(2 * np.pi * tone.frequency_hz * t + phase)
             )
     return out
 

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import signal
 
-from . import imex, integrator, jit_cache, rosenbrock
+from . import detmath, imex, integrator, jit_cache, rosenbrock
 from .channels import CONTACT_MAX, DERIVATIVE, SENSOR, STATE, observable, parse_channel
 from .faults import scenario_label
 from .geometry import kinematic_frequencies
@@ -41,7 +41,7 @@ from .layout import (
 from .model import Model, build_model
 from .result import Diagnostics, SimulationError, SimulationResult
 from .scenario import Scenario
-from .sensor_path import sensor_signal
+from .sensor_path import sensor_signal, standard_normal
 
 # Anti-alias FIR: flat to PASSBAND x Nyquist of the output, STOPBAND_DB down at Nyquist.
 PASSBAND = 0.84
@@ -88,10 +88,42 @@ def antialias_filter(oversampling: int) -> np.ndarray:
     Nyquist on, so nothing above it folds back into the record."""
     nyq_out = 1.0 / oversampling  # output Nyquist, in units of the integrator Nyquist
     width = (1.0 - PASSBAND) * nyq_out
-    numtaps, beta = signal.kaiserord(STOPBAND_DB, width)
+    numtaps, beta = signal.kaiserord(STOPBAND_DB, width)  # basic operations only
     numtaps |= 1  # odd: a whole-sample delay
     cutoff = 0.5 * (1.0 + PASSBAND) * nyq_out
-    return signal.firwin(numtaps, cutoff, window=("kaiser", beta))
+    return kaiser_lowpass(numtaps, cutoff, beta)
+
+
+def _bessel_i0(x: np.ndarray) -> np.ndarray:
+    """The modified Bessel function ``I_0`` by its power series ``sum_k ((x/2)^k / k!)^2``
+    (Abramowitz & Stegun 9.6.12; all terms positive, to full precision for the Kaiser
+    window's ``x <= 20`` within 50 terms)."""
+    x = np.asarray(x, dtype=float)
+    q = 0.25 * x * x
+    term, total = np.ones_like(q), np.ones_like(q)
+    for k in range(1, 80):
+        term = term * q / (k * k)
+        total = total + term
+        if np.all(term <= 1e-17 * total):
+            break
+    return total
+
+
+def kaiser_lowpass(numtaps: int, cutoff: float, beta: float) -> np.ndarray:
+    """The windowed-sinc low-pass of ``scipy.signal.firwin(numtaps, cutoff, window=("kaiser",
+    beta))`` (``cutoff`` in units of the Nyquist frequency, unit gain at 0 Hz), from
+    ``detmath``'s sine and a power-series ``I_0``: the same taps on every machine (``firwin``
+    takes numpy's ``sin`` and cephes' ``i0``, which end in CPU-specific code); they agree
+    with ``firwin``'s to ~1e-16."""
+    alpha = 0.5 * (numtaps - 1)
+    m = np.arange(numtaps) - alpha
+    x = cutoff * m
+    safe = np.where(x == 0.0, 1.0, x)
+    sinc = np.where(x == 0.0, 1.0, detmath.sin_array(np.pi * safe) / (np.pi * safe))
+    ratio = m / alpha
+    window = _bessel_i0(beta * np.sqrt(1.0 - ratio * ratio)) / _bessel_i0(np.array(beta))
+    h = cutoff * sinc * window
+    return h / np.sum(h)
 
 
 def recording_pad(oversampling: int) -> int:
@@ -324,7 +356,7 @@ def _channel_signals(
             else (noise.disp_rms_m if channel.quantity == "displacement" else 0.0)
         )
         if level > 0:
-            y += level * rng.standard_normal(n_out)
+            y += level * standard_normal(rng, n_out)
         if not np.isfinite(y).all():  # never store NaN samples as a finished run
             raise SimulationError(f"channel {name}: the recorded signal is not finite")
         signals[name] = y

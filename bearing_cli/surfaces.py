@@ -24,9 +24,13 @@ import math
 from typing import NamedTuple
 
 import numpy as np
+from numba import njit
 from scipy import signal
 
+from . import detmath, jit_cache
 from .layout import Surface
+
+jit_cache.install()
 
 TWO_PI = 2.0 * math.pi
 
@@ -47,18 +51,42 @@ def sinusoid_profile(amplitude_m: float, order: int, phase_rad: float = 0.0) -> 
     )
 
 
+# The profile tables enter the kernel, so they must be the same to the last bit on every
+# machine: sines from ``detmath`` (not libm's or numpy's CPU-specific variants) summed in
+# the components' order (not a BLAS product, whose kernels sum in other orders).
+@njit(cache=True)
+def _harmonic_sums(theta, orders, phases, sin_weights, cos_weights):
+    """``sum_i s_i sin(k_i t + p_i) + c_i cos(k_i t + p_i)`` at every ``t`` of ``theta``
+    (flat), summed over ``i`` in order."""
+    out = np.empty(theta.shape[0])
+    for j in range(theta.shape[0]):
+        total = 0.0
+        for i in range(orders.shape[0]):
+            s, c = detmath.sin_cos(theta[j] * orders[i] + phases[i])
+            total += sin_weights[i] * s + cos_weights[i] * c
+        out[j] = total
+    return out
+
+
+def _profile_sums(profile: Profile, theta, sin_weights, cos_weights) -> np.ndarray:
+    theta = np.asarray(theta, dtype=float)
+    flat = np.ascontiguousarray(theta.reshape(-1))
+    orders = np.asarray(profile.orders, dtype=np.float64)
+    phases = np.asarray(profile.phases_rad, dtype=np.float64)
+    w_sin, w_cos = (np.asarray(w, dtype=np.float64) for w in (sin_weights, cos_weights))
+    return _harmonic_sums(flat, orders, phases, w_sin, w_cos).reshape(theta.shape)
+
+
 def profile_value(profile: Profile, theta) -> np.ndarray:
     """``dr`` (m) at surface angles ``theta`` (rad)."""
-    theta = np.asarray(theta, dtype=float)
-    arg = np.multiply.outer(theta, profile.orders) + profile.phases_rad
-    return np.sin(arg) @ profile.amplitudes_m
+    a = profile.amplitudes_m
+    return _profile_sums(profile, theta, a, np.zeros_like(a))
 
 
 def profile_slope(profile: Profile, theta) -> np.ndarray:
     """``d(dr)/d(theta)`` (m/rad), analytic."""
-    theta = np.asarray(theta, dtype=float)
-    arg = np.multiply.outer(theta, profile.orders) + profile.phases_rad
-    return np.cos(arg) @ (profile.amplitudes_m * profile.orders)
+    a = profile.amplitudes_m
+    return _profile_sums(profile, theta, np.zeros_like(a), a * profile.orders)
 
 
 def profile_peak(profile: Profile) -> tuple[float, float]:
@@ -74,12 +102,13 @@ def profile_peak(profile: Profile) -> tuple[float, float]:
     values = profile_value(profile, theta)
     # refine the few largest grid candidates: two extrema may be close in height
     best_val, best_theta = 0.0, 0.0
-    for i in np.argsort(-np.abs(values))[:8]:
+    k2_amplitudes = profile.amplitudes_m * profile.orders * profile.orders
+    zero = np.zeros_like(k2_amplitudes)
+    for i in np.argsort(-np.abs(values), kind="stable")[:8]:
         t = theta[i]
         for _ in range(30):
-            arg = t * profile.orders + profile.phases_rad
-            d1 = np.cos(arg) @ (profile.amplitudes_m * profile.orders)
-            d2 = -np.sin(arg) @ (profile.amplitudes_m * profile.orders**2)
+            d1 = float(profile_slope(profile, t))
+            d2 = float(_profile_sums(profile, t, -k2_amplitudes, zero))
             if d2 == 0.0:
                 break
             step = d1 / d2
@@ -153,7 +182,7 @@ def hermite_table_error(max_order: int, n: int) -> float:
     table of ``n`` points: ``h^4 max|f''''| / 384`` with ``h = 2 pi k / n`` in units of the
     wave (de Boor, *A Practical Guide to Splines*, ch. 2)."""
     h = TWO_PI * max_order / n
-    return h**4 / 384.0
+    return (h * h) * (h * h) / 384.0
 
 
 # --- local defects: sharp-edged closed forms (circle on two edges) -----------------------------
@@ -174,7 +203,8 @@ def race_gap_drop_m(
     """
     big_r, r = race_radius_m, ball_radius_m
     h = width_m / (2.0 * big_r)
-    half_chord = big_r * math.sin(h)
+    sin_h, cos_h = detmath.sin_cos(h)
+    half_chord = big_r * sin_h
     if half_chord >= r:
         raise ValueError(
             f"a {width_m * 1e3:g} mm gap (chord {2e3 * half_chord:.3f} mm) is wider than the"
@@ -182,9 +212,9 @@ def race_gap_drop_m(
         )
     root = math.sqrt(r * r - half_chord * half_chord)
     if race == Surface.OUTER_RACE:
-        return big_r * math.cos(h) - root - (big_r - r)
+        return big_r * cos_h - root - (big_r - r)
     if race == Surface.INNER_RACE:
-        return (big_r + r) - (big_r * math.cos(h) + root)
+        return (big_r + r) - (big_r * cos_h + root)
     raise ValueError(f"race must be Surface.OUTER_RACE or Surface.INNER_RACE, got {race!r}")
 
 
@@ -208,12 +238,13 @@ def ball_gap_drop_m(
     h = width_m / (2.0 * r)
     if h >= 0.5 * math.pi:
         raise ValueError(f"a {width_m * 1e3:g} mm gap covers half the ball or more")
-    half_chord = r * math.sin(h)
+    sin_h, cos_h = detmath.sin_cos(h)
+    half_chord = r * sin_h
     root = math.sqrt(big_r * big_r - half_chord * half_chord)
     if race == Surface.OUTER_RACE:
-        return root - r * math.cos(h) - (big_r - r)
+        return root - r * cos_h - (big_r - r)
     if race == Surface.INNER_RACE:
-        return (big_r + r) - (r * math.cos(h) + root)
+        return (big_r + r) - (r * cos_h + root)
     raise ValueError(f"race must be Surface.OUTER_RACE or Surface.INNER_RACE, got {race!r}")
 
 
@@ -222,7 +253,8 @@ def gap_drop_small_width_m(
 ) -> float:
     """The small-width limit ``w^2/(8 r) -+ w^2/(8 R)`` (- outer race, + inner race)."""
     sign = -1.0 if race == Surface.OUTER_RACE else 1.0
-    return width_m**2 / (8.0 * ball_radius_m) + sign * width_m**2 / (8.0 * race_radius_m)
+    w2 = width_m * width_m
+    return w2 / (8.0 * ball_radius_m) + sign * w2 / (8.0 * race_radius_m)
 
 
 def gap_passage_time_s(
@@ -276,7 +308,7 @@ def edge_elements(
     half_window = None
     for k in range(per_edge):
         rho = surface_radius_m + sign * (2 * k + 1) * edge_radius_m
-        beta = math.asin(edge_radius_m / rho)
+        beta = detmath.asin(edge_radius_m / rho)
         if k == 0:
             half_window = h + beta
         for side in (-1.0, 1.0):

@@ -58,6 +58,7 @@ from pydantic import (
 )
 
 # canonical JSON, seeds and ids live in ``identity``; their names stay importable here
+from . import detmath
 from .identity import PointJson, canonical_json, derive_seed, run_id_of  # noqa: F401
 from .identity import sha256_hex as sha256_hex
 from .limits import MAX_RUNS
@@ -96,7 +97,10 @@ class Range(_Model):
         if self.num == 1:
             raw = [self.start]
         elif self.scale == "log":
-            raw = np.geomspace(self.start, self.stop, self.num).tolist()
+            # detmath: the same points on every machine (np.geomspace takes numpy's log10
+            # and power, which end in CPU-specific code)
+            step = detmath.log(self.stop / self.start) / (self.num - 1)
+            raw = [self.start * detmath.exp(i * step) for i in range(self.num)]
             raw[0], raw[-1] = self.start, self.stop
         else:
             raw = np.linspace(self.start, self.stop, self.num).tolist()

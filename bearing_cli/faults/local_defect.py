@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING, ClassVar, Literal
 import numpy as np
 from pydantic import Field, model_validator
 
-from .. import surfaces
+from .. import detmath, surfaces
 from ..geometry import BearingGeometry
 from ..hertz import ContactCurvature, hertz_constant_exact
 from ..layout import FIRST_BALL_BODY, Surface
@@ -189,7 +189,7 @@ class LocalDefect(Fault):
         if rho_e <= re:
             message = f"{self.edge_radius_mm:g} mm does not fit on the {self.surface_name}"
             return [*errors, ("edge_radius_mm", message)]
-        half = w / (2 * radius) + math.asin(re / rho_e)
+        half = w / (2 * radius) + detmath.asin(re / rho_e)
         centre = math.radians(self.position_deg)
         for j in ctx.claim_arc((surface, self.ball_index), index, centre, half):
             errors.append(
@@ -222,7 +222,7 @@ class LocalDefect(Fault):
 
     def _unbridgeable(self, g: BearingGeometry, radius: float) -> str:
         limit = (
-            2 * radius * math.asin(g.ball_radius_m / radius)
+            2 * radius * detmath.asin(g.ball_radius_m / radius)
             if self.rolling_surface != Surface.BALL
             else math.pi * g.ball_radius_m
         )

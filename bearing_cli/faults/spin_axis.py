@@ -51,6 +51,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 from scipy.optimize import brentq
 
+from .. import detmath
 from ..geometry import BearingGeometry
 from ..hertz import contact_semi_axes_m, race_curvature
 from ..layout import Surface
@@ -103,7 +104,7 @@ def langevin_kappa(mean_cos: float) -> float:
         return 3.0 * mean_cos  # L(k) = k/3 - k^3/45 + ...
 
     def excess(k):
-        return 1.0 / math.tanh(k) - 1.0 / k - mean_cos
+        return 1.0 / detmath.tanh(k) - 1.0 / k - mean_cos
 
     return brentq(excess, 1e-6, 1e5, xtol=1e-12)
 
@@ -120,13 +121,14 @@ def latitude_walk(
     if diffusion_per_step == 0.0:
         u[:] = u0
         return u
-    k = langevin_kappa(math.exp(-2.0 * diffusion_per_step))
+    k = langevin_kappa(detmath.exp(-2.0 * diffusion_per_step))
     xi = rng.random(n_steps - 1)
     if k < 1e-4:  # uniform to within a mean cosine of k/3
         w = 2.0 * xi - 1.0
     else:  # cosine of each step's angle (exact inversion of the vMF law on the sphere)
-        w = np.clip(1.0 + np.log(xi + (1.0 - xi) * math.exp(-2.0 * k)) / k, -1.0, 1.0)
-    side = np.sqrt(1.0 - w * w) * np.cos(rng.uniform(0.0, 2.0 * math.pi, n_steps - 1))
+        floor = detmath.exp(-2.0 * k)
+        w = np.clip(1.0 + detmath.log_array(xi + (1.0 - xi) * floor) / k, -1.0, 1.0)
+    side = np.sqrt(1.0 - w * w) * detmath.cos_array(rng.uniform(0.0, 2.0 * math.pi, n_steps - 1))
     x = u0
     for m in range(n_steps - 1):
         x = w[m] * x + side[m] * math.sqrt(max(1.0 - x * x, 0.0))
@@ -152,7 +154,8 @@ def track_half_widths_m(
 def effective_chord_m(width_m: float, offset_m: np.ndarray, half_track_m: float) -> np.ndarray:
     """Chord ``w_d (1 - (y/h)^2)^(1/4)`` of the planar gap at a passage ``y`` off the
     track's centre; 0 where ``|y| >= h`` (the defect misses the contact)."""
-    x = 1.0 - (np.asarray(offset_m) / half_track_m) ** 2 if half_track_m > 0 else -1.0
+    ratio = np.asarray(offset_m) / half_track_m if half_track_m > 0 else 0.0
+    x = 1.0 - ratio * ratio if half_track_m > 0 else -1.0
     return width_m * np.sqrt(np.sqrt(np.maximum(x, 0.0)))
 
 
@@ -170,7 +173,7 @@ def passage_schedule(
     n = 2 * n_revolutions
     start = None
     if spin.start_latitude_deg is not None:
-        start = math.sin(math.radians(spin.start_latitude_deg))
+        start = detmath.sin(math.radians(spin.start_latitude_deg))
     u = latitude_walk(rng, n, 0.5 * spin.diffusion_rad2_per_rev, start)
     y = g.ball_radius_m * u
     h_outer, h_inner = track_half_widths_m(g, spin, radial_load_n, width_m)
