@@ -40,7 +40,7 @@ import numpy as np
 from pydantic import Field
 from scipy import signal
 
-from . import detmath
+from . import detmath, fft
 from .spec import SpecModel
 
 _Model = SpecModel
@@ -239,15 +239,19 @@ def apply_path(accel: np.ndarray, rate_hz: float, path: SensorPathSpec) -> np.nd
 
 def pink_noise(n: int, rate_hz: float, psd_at_1khz: float, low_hz: float, rng) -> np.ndarray:
     """Gaussian noise of one-sided PSD ``psd_at_1khz (1000 / f)`` for ``f >= low_hz``
-    (flat below, zero mean), shaped in the frequency domain."""
+    (flat below, zero mean), shaped in the frequency domain: white noise of the next
+    power-of-two length through ``fft`` (the same bits on every machine), the first ``n``
+    samples of the (stationary, circular) result."""
     if psd_at_1khz <= 0 or n < 2:
         return np.zeros(n)
-    freq = np.fft.rfftfreq(n, 1.0 / rate_hz)
+    size = fft.next_power_of_two(n)
+    bins = np.arange(size)
+    freq = np.minimum(bins, size - bins) * (rate_hz / size)  # |f| of each bin, both signs
     target = psd_at_1khz * 1000.0 / np.maximum(freq, low_hz)
     target[0] = 0.0
     # white noise of unit one-sided PSD has variance rate/2; scale each bin to the target
-    white = standard_normal(rng, n) * math.sqrt(0.5 * rate_hz)
-    return np.fft.irfft(np.fft.rfft(white) * np.sqrt(target), n)
+    white = standard_normal(rng, size) * math.sqrt(0.5 * rate_hz)
+    return fft.ifft(fft.fft(white) * np.sqrt(target)).real[:n].copy()
 
 
 def standard_normal(rng: np.random.Generator, n: int) -> np.ndarray:

@@ -80,6 +80,7 @@ BUILD_PATH = [
     "simulation.py",
     "sampling.py",
     "sweep.py",
+    "fft.py",
     *sorted(str(p.relative_to(PACKAGE)) for p in (PACKAGE / "faults").glob("*.py")),
 ]
 # elementary functions of libm / numpy's SIMD loops, BLAS and LAPACK products, and numpy
@@ -92,6 +93,8 @@ TRANSCENDENTAL = {
     "geomspace", "logspace", "dot", "vdot", "inner", "matmul", "einsum", "tensordot",
     "convolve", "correlate", "polyval", "roots", "interp",
 }  # fmt: skip
+# LAPACK and BLAS, FFTs with libm's twiddles, cephes' special functions
+LIBRARIES = {(lib, sub) for lib in ("np", "numpy", "scipy") for sub in ("linalg", "fft", "special")}
 # numpy's generator draws these by ziggurats and inversions that call libm
 DISTRIBUTIONS = {"standard_normal", "normal", "lognormal", "exponential", "standard_exponential",
                  "gamma", "standard_gamma", "vonmises", "standard_cauchy"}  # fmt: skip
@@ -145,7 +148,7 @@ def _offences(path: Path) -> list[str]:
             head, _, attr = dotted.rpartition(".")
             if head in {"math", "np", "numpy"} and attr in TRANSCENDENTAL:
                 what = dotted
-            elif ".linalg." in f".{dotted}." or dotted.startswith("scipy.special"):
+            elif tuple(dotted.split(".")[:2]) in LIBRARIES:
                 what = dotted
             elif head == "signal" and attr not in SIGNAL_BASIC:
                 what = dotted
@@ -167,8 +170,8 @@ def test_the_build_path_calls_nothing_cpu_specific():
     """Every elementary function on the way from a scenario to the kernel's inputs and
     from the kernel's output to the record is ``detmath``'s or a basic IEEE operation:
     no ``math``/``numpy`` transcendental, no ``**`` (libm's ``pow``, integer exponents
-    included), no BLAS or LAPACK product, no ``scipy.special``, no ``scipy.signal``
-    design routine, no numpy normal draws."""
+    included), no BLAS or LAPACK product, no numpy FFT, no ``scipy.special``, no
+    ``scipy.signal`` design routine, no numpy normal draws."""
     found = [line for f in BUILD_PATH for line in _offences(PACKAGE / f)]
     assert found == []
 
@@ -181,6 +184,7 @@ def test_the_build_path_calls_nothing_cpu_specific():
         ("z = a @ b\n", ["@ (a BLAS product)"]),
         ("w = r ** 1.5\nv = 2**30\n", ["** (libm's pow)"]),
         ("n = rng.standard_normal(5)\n", ["rng.standard_normal"]),
+        ("X = np.fft.rfft(x)\n", ["np.fft.rfft"]),
         ("b, a = signal.butter(2, 0.1)\ny = signal.lfilter(b, a, x)\n", ["signal.butter"]),
         ("from . import detmath\ns = detmath.sin(1.0)\nq = math.sqrt(2.0)\n", []),
     ],
