@@ -60,14 +60,8 @@ import yaml
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 DURATION_S = 0.01  # ~30 e-folds of the chaos: any differing bit shows in the record
 WARMUP_S = 0.005
-STAGES = [
-    "plan",
-    "params",
-    "y0",
-    "integration",
-    "record",
-    "features",
-]  # in the order they are computed
+# the stages of a case, in the order they are computed
+STAGES = ["plan", "params", "y0", "integration", "record", "features"]
 
 
 @dataclass(frozen=True)
