@@ -30,7 +30,8 @@ forces), ``record`` (every recorded channel, after the anti-alias filter, the se
 and the noise) and ``features`` (the feature set of every channel). The report names, per case
 and variation, the first stages that differ from ``plain`` (and which fields of them),
 and ends with ``RESULT identical=<n> different=<m>``: the cases identical under every
-variation, and the others. Exit status 1 when anything differs.
+variation, and the others (the line before counts the same without the features). Exit
+status 1 when anything differs.
 
     python scripts/reproducibility.py                      # all cases, all variations
     python scripts/reproducibility.py -k paper --numba-generic -j 2
@@ -371,6 +372,7 @@ def run_variations(
     duration_s: float,
     jobs: int,
     cache_dir: Path,
+    features: bool = True,
 ) -> dict[str, dict]:
     """Run the worker once per variation (``jobs`` at a time); ``name -> its JSON``."""
     pending, running, results = list(variations), [], {}
@@ -379,6 +381,7 @@ def run_variations(
             v = pending.pop(0)
             args = [sys.executable, __file__, "worker", str(directory / f"{v.name}.json")]
             args += ["--duration", repr(duration_s)] + sum((["-k", w] for w in only or []), [])
+            args += [] if features else ["--no-features"]
             print(f":: {v.name} ({v.what})", flush=True)
             running.append((v, subprocess.Popen(args, env=variation_env(v, cache_dir))))
         v, process = running.pop(0)
@@ -426,21 +429,26 @@ def report(results: dict[str, dict], variations: list[Variation], ref: str = "pl
         ):
             print(f"warning: {v.name} did not take effect here ({why})")
     names = list(plain["cases"]) + list(plain["errors"])
-    different = 0
+    different = records_differ = 0
     for case in names:
-        lines = []
+        lines, record = [], False
         for v in variations:
             other = results[v.name]
             error = other["errors"].get(case)
             if error:
                 lines.append(f"{v.name}: failed: {error}")
+                record = True
             elif v.name != ref and case in plain["cases"]:
                 diff = differences(plain["cases"][case], other["cases"].get(case, {}))
                 lines += [f"{v.name}: " + "; ".join(diff)] if diff else []
+                record |= any(not d.startswith("features") for d in diff)
         different += bool(lines)
+        records_differ += record
         print(f"{case}: " + ("identical" if not lines else "DIFFERS"))
         for line in lines:
             print(f"    {line}")
+    same = len(names) - records_differ
+    print(f"records (every stage but the features): identical={same} different={records_differ}")
     print(f"RESULT identical={len(names) - different} different={different}")
     return different
 
@@ -460,6 +468,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--duration", type=float, default=DURATION_S, help="record length, s")
     parser.add_argument("--numba-generic", action="store_true", help=NUMBA_GENERIC.what)
     parser.add_argument("--keep", type=Path, help="keep each variation's hashes here")
+    parser.add_argument(
+        "--no-features", dest="features", action="store_false", help="stop at the record"
+    )
     parser.add_argument("--list", action="store_true", help="list the cases and stop")
     worker = sub.add_parser("worker", help="hash every case in this environment into OUT")
     worker.add_argument("out", type=Path)
@@ -483,7 +494,7 @@ def main(argv: list[str] | None = None) -> int:
         directory = args.keep or Path(tmp)
         directory.mkdir(parents=True, exist_ok=True)
         results = run_variations(
-            variations, directory, args.only, args.duration, args.jobs, directory
+            variations, directory, args.only, args.duration, args.jobs, directory, args.features
         )
         return 1 if report(results, variations) else 0
 
