@@ -29,9 +29,12 @@ trajectory: the cage speed at the integrator's instants, the step counts and pea
 forces), ``record`` (every recorded channel, after the anti-alias filter, the sensor path
 and the noise) and ``features`` (the feature set of every channel). The report names, per case
 and variation, the first stages that differ from ``plain`` (and which fields of them),
-and ends with ``RESULT identical=<n> different=<m>``: the cases identical under every
-variation, and the others (the line before counts the same without the features). Exit
-status 1 when anything differs.
+and ends with ``RESULT identical=<n> different=<m>``: the cases whose simulation (every
+stage but the features) is identical under every variation, and the others; exit status
+1 when one differs. The line before, ``RESULT features ...``, counts the features alone:
+they are computed from the record by numpy (FFTs, complex ``abs``, ``log10``, fractional
+powers) and differ in the last bits under its other SIMD paths; there is no chaos in them,
+so a last-bit difference stays one.
 
     python scripts/reproducibility.py                      # all cases, all variations
     python scripts/reproducibility.py -k paper --numba-generic -j 2
@@ -420,8 +423,9 @@ def _ineffective(variation: Variation, effective: dict, plain: dict) -> str | No
 
 
 def report(results: dict[str, dict], variations: list[Variation], ref: str = "plain") -> int:
-    """Print, per case, the stages that differ from ``ref`` under each variation, and
-    ``RESULT``; the number of cases that differ (or failed) anywhere."""
+    """Print, per case, the stages that differ from ``ref`` under each variation, then
+    ``RESULT features ...`` and ``RESULT ...``; the number of cases whose simulation (every
+    stage but the features) differs or failed anywhere."""
     plain = results[ref]
     for v in variations:
         if v.name != ref and (
@@ -429,28 +433,30 @@ def report(results: dict[str, dict], variations: list[Variation], ref: str = "pl
         ):
             print(f"warning: {v.name} did not take effect here ({why})")
     names = list(plain["cases"]) + list(plain["errors"])
-    different = records_differ = 0
+    simulation_differs = features_differ = 0
     for case in names:
-        lines, record = [], False
+        lines, simulation, features = [], False, False
         for v in variations:
             other = results[v.name]
             error = other["errors"].get(case)
             if error:
                 lines.append(f"{v.name}: failed: {error}")
-                record = True
+                simulation = True
             elif v.name != ref and case in plain["cases"]:
                 diff = differences(plain["cases"][case], other["cases"].get(case, {}))
                 lines += [f"{v.name}: " + "; ".join(diff)] if diff else []
-                record |= any(not d.startswith("features") for d in diff)
-        different += bool(lines)
-        records_differ += record
-        print(f"{case}: " + ("identical" if not lines else "DIFFERS"))
+                simulation |= any(not d.startswith("features") for d in diff)
+                features |= any(d.startswith("features") for d in diff)
+        simulation_differs += simulation
+        features_differ += features
+        verdict = "DIFFERS" if simulation else "identical"
+        print(f"{case}: {verdict}" + (" (features differ)" if features else ""))
         for line in lines:
             print(f"    {line}")
-    same = len(names) - records_differ
-    print(f"records (every stage but the features): identical={same} different={records_differ}")
-    print(f"RESULT identical={len(names) - different} different={different}")
-    return different
+    n = len(names)
+    print(f"RESULT features identical={n - features_differ} different={features_differ}")
+    print(f"RESULT identical={n - simulation_differs} different={simulation_differs}")
+    return simulation_differs
 
 
 def compare(a: Path, b: Path) -> int:
