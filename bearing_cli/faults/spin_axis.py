@@ -154,8 +154,10 @@ def track_half_widths_m(
 def effective_chord_m(width_m: float, offset_m: np.ndarray, half_track_m: float) -> np.ndarray:
     """Chord ``w_d (1 - (y/h)^2)^(1/4)`` of the planar gap at a passage ``y`` off the
     track's centre; 0 where ``|y| >= h`` (the defect misses the contact)."""
-    ratio = np.asarray(offset_m) / half_track_m if half_track_m > 0 else 0.0
-    x = 1.0 - ratio * ratio if half_track_m > 0 else -1.0
+    x = -1.0
+    if half_track_m > 0:
+        ratio = np.asarray(offset_m) / half_track_m
+        x = 1.0 - ratio * ratio
     return width_m * np.sqrt(np.sqrt(np.maximum(x, 0.0)))
 
 
