@@ -461,9 +461,9 @@ def report(results: dict[str, dict], variations: list[Variation], ref: str = "pl
 
 def compare(a: Path, b: Path) -> int:
     """Compare two workers' hashes (``--keep`` files, e.g. each machine's plain.json)."""
-    results = {p.name: json.loads(p.read_text()) for p in (a, b)}
-    variations = [Variation(p.name, {}, str(p)) for p in (a, b)]
-    return report(results, variations, ref=a.name)
+    variations = [Variation(f"{side} ({p})", {}, str(p)) for side, p in (("A", a), ("B", b))]
+    results = {v.name: json.loads(Path(v.what).read_text()) for v in variations}
+    return report(results, variations, ref=variations[0].name)
 
 
 def main(argv: list[str] | None = None) -> int:
