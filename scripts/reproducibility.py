@@ -28,7 +28,7 @@ kernel's parameter groups), ``y0`` (the quasi-static start), ``integration`` (th
 trajectory: the cage speed at the integrator's instants, the step counts and peak contact
 forces), ``record`` (every recorded channel, after the anti-alias filter, the sensor path
 and the noise) and ``features`` (the feature set of every channel). The report names, per case
-and variation, the first stages that differ from ``plain`` (and which fields of them),
+and variation, the stages that differ from ``plain`` (and which fields of them),
 and ends with ``RESULT identical=<n> different=<m>``: the cases whose simulation (every
 stage but the features) is identical under every variation, and the others; exit status
 1 when one differs. The line before, ``RESULT features ...``, counts the features alone:
@@ -42,8 +42,8 @@ so a last-bit difference stays one.
 
 A variation that does not take effect (an old numpy, another BLAS) is reported as such
 from what the subprocess reads back (numpy's CPU features, OpenBLAS's core type). On a
-cluster, run it on each kind of worker with ``--keep`` and compare the ``plain.json`` files
-(``compare A.json B.json``).
+cluster, hash the cases on each kind of worker (``worker OUT.json``, the plain environment
+alone) and compare two of them (``compare A.json B.json``).
 """
 
 from __future__ import annotations
