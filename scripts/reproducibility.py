@@ -454,7 +454,8 @@ def report(results: dict[str, dict], variations: list[Variation], ref: str = "pl
         for line in lines:
             print(f"    {line}")
     n = len(names)
-    print(f"RESULT features identical={n - features_differ} different={features_differ}")
+    if any("features" in stages for stages in plain["cases"].values()):
+        print(f"RESULT features identical={n - features_differ} different={features_differ}")
     print(f"RESULT identical={n - simulation_differs} different={simulation_differs}")
     return simulation_differs
 
