@@ -17,6 +17,7 @@ hiding a lost bit (a lost bit shows as >= 1 ulp).
 
 from __future__ import annotations
 
+import ast
 import math
 import os
 import re
@@ -25,6 +26,7 @@ import sys
 import textwrap
 from pathlib import Path
 
+import mpmath as mp
 import numpy as np
 import pytest
 from conftest import load_script
@@ -32,9 +34,8 @@ from numba import njit
 
 from bearing_cli import detmath as dm
 
-mp = pytest.importorskip("mpmath")
 mp.mp.prec = 120
-ROOT = Path(__file__).resolve().parents[1]
+PACKAGE = Path(dm.__file__).resolve().parent  # the bearing_cli these tests import
 
 
 def _max_ulp(fn, ref, *args) -> tuple[float, tuple]:
@@ -174,25 +175,62 @@ def test_reduction_constants():
 _LIBM_NAMES = "sin|cos|sincos|tan|atan|atan2|asin|acos|exp|expm1|log|log1p|tanh|cbrt|pow"
 
 
-def _libm_calls(dispatcher, *args) -> list[str]:
-    """The libm (or SVML) functions the machine code of ``dispatcher`` names, compiled
-    here (numba keeps no assembly for cached code)."""
-    fresh = njit(error_model="numpy")(dispatcher.py_func)
+def _libm_calls(function, *args) -> list[str]:
+    """The libm (or SVML) functions the machine code of ``function`` names, compiled here
+    (numba keeps no assembly for cached code)."""
+    fresh = njit(error_model="numpy")(function)
     fresh(*args)
     (asm,) = fresh.inspect_asm().values()
-    assert "fma" not in asm.lower(), dispatcher  # a fused multiply-add would break _two_prod
+    assert "fma" not in asm.lower()  # a fused multiply-add would break _two_prod
     return re.findall(rf"(?:\$|call\w*\s+)_*((?:{_LIBM_NAMES}|__svml\w*))\b", asm)
 
 
 def test_compiled_code_calls_no_libm_and_fuses_nothing():
     """Each scalar function's machine code: no call to a libm (or SVML) function, no
     FMA instruction; the same check finds the calls of numpy's own sin and arctan2."""
-    assert _libm_calls(njit(lambda x: np.sin(x) + np.arctan2(x, 2.0)), 1.0) == ["sin", "atan2"]
+    assert _libm_calls(lambda x: np.sin(x) + np.arctan2(x, 2.0), 1.0) == ["sin", "atan2"]
     probes = [(dm.sin_cos, 1.0), (dm.atan2, 1.0, 2.0), (dm.asin, 0.5), (dm.acos, 0.5)]
     probes += [(dm.exp, 1.0), (dm.log, 2.0), (dm.tanh, 0.5), (dm.cbrt, 2.0), (dm.pow, 2.0, 0.5)]
     probes += [(dm.pow_fast, 2.0, 0.5)]
     for fn, *args in probes:
-        assert _libm_calls(fn, *args) == [], fn
+        assert _libm_calls(fn.py_func, *args) == [], fn
+
+
+# the compiled integration path: the kernel, the integrators and what they inline
+COMPILED = ["kernel/*.py", "contact_jacobian.py", "imex.py", "integrator.py", "rosenbrock.py"]
+COMPILED += ["step_control.py", "arrow.py"]
+_LIBM = set(_LIBM_NAMES.split("|")) | {"arcsin", "arccos", "arctan", "arctan2", "log2", "log10"}
+_LIBM |= {"power", "sinh", "cosh", "hypot"}
+
+
+def _libm_uses(path: Path) -> list[str]:
+    """``np.<f>`` / ``math.<f>`` calls of a libm function and ``**`` with an exponent
+    other than a small integer literal (numba compiles those to libm's pow)."""
+    found = []
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name):
+            if node.value.id in ("np", "numpy", "math") and node.attr in _LIBM:
+                found.append(f"{path.name}:{node.lineno} {node.value.id}.{node.attr}")
+        if isinstance(node, ast.BinOp) and isinstance(node.op, ast.Pow):
+            exponent = node.right
+            if not (isinstance(exponent, ast.Constant) and isinstance(exponent.value, int)):
+                found.append(f"{path.name}:{node.lineno} **")
+    return found
+
+
+def test_the_compiled_path_uses_no_libm_function(tmp_path):
+    """The sources of the kernel and the integrators call detmath, not libm; the check
+    finds a libm call and a fractional power where there are some."""
+    files = [f for pattern in COMPILED for f in sorted(PACKAGE.glob(pattern))]
+    assert len(files) >= 10
+    assert [use for f in files for use in _libm_uses(f)] == []
+    probe = tmp_path / "probe.py"
+    probe.write_text("a = np.arctan2(y, x) + d**1.5 + d**2 + math.exp(d)\n")
+    assert sorted(_libm_uses(probe)) == [
+        "probe.py:1 **",
+        "probe.py:1 math.exp",
+        "probe.py:1 np.arctan2",
+    ]
 
 
 _PROBE = textwrap.dedent(
@@ -217,7 +255,7 @@ _PROBE = textwrap.dedent(
 
 
 def _probe(extra_env: dict) -> tuple[str, str]:
-    env = {**os.environ, "PYTHONPATH": str(ROOT), **extra_env}
+    env = {**os.environ, "PYTHONPATH": str(PACKAGE.parent), **extra_env}
     out = subprocess.run(
         [sys.executable, "-c", _PROBE], env=env, capture_output=True, text=True, check=True
     )
@@ -226,10 +264,12 @@ def _probe(extra_env: dict) -> tuple[str, str]:
 
 
 def test_same_bits_when_glibc_picks_other_variants():
-    """detmath's results do not change under the non-FMA libm variants; libm's do (else
-    this machine cannot show the difference, and the test says so)."""
+    """detmath's results do not change under the non-FMA libm variants, while libm's do
+    (on a CPU with FMA; on one without, glibc picks the same variants in both runs and
+    the test reduces to repeatability)."""
     ours, libm = _probe({})
     ours_nofma, libm_nofma = _probe({"GLIBC_TUNABLES": "glibc.cpu.hwcaps=-AVX2,-FMA"})
     assert ours == ours_nofma
-    if libm == libm_nofma:
-        pytest.skip("libm gives the same bits with and without its FMA variants here")
+    cpuinfo = Path("/proc/cpuinfo")
+    has_fma = cpuinfo.exists() and "fma" in cpuinfo.read_text().split()
+    assert libm != libm_nofma or not has_fma  # the environment did change libm here
