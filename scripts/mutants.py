@@ -201,15 +201,15 @@ MUTANTS: tuple[Mutant, ...] = (
     Mutant(
         "kernel.unbalance_backward_whirl",
         K,
-        "acc[INNER_Y] += loads.unbalance_n * np.sin(un_angle)",
-        "acc[INNER_Y] -= loads.unbalance_n * np.sin(un_angle)",
+        "acc[INNER_Y] += loads.unbalance_n * sin_u",
+        "acc[INNER_Y] -= loads.unbalance_n * sin_u",
         (f"{FT}::test_load_and_unbalance_on_the_inner_ring",),
     ),
     Mutant(
         "kernel.unbalance_phase_sign",
         K,
-        "un_angle = y[INNER_PHI] + loads.unbalance_phase_rad",
-        "un_angle = y[INNER_PHI] - loads.unbalance_phase_rad",
+        "sin_cos(y[INNER_PHI] + loads.unbalance_phase_rad)",
+        "sin_cos(y[INNER_PHI] - loads.unbalance_phase_rad)",
         (f"{FT}::test_load_and_unbalance_on_the_inner_ring",),
     ),
     Mutant(
@@ -237,8 +237,8 @@ MUTANTS: tuple[Mutant, ...] = (
     Mutant(
         "kernel.edge_pass_ring_cosines_left_out",
         KC,
-        "(np.cos(phi), np.sin(phi)) if elements_act else (1.0, 0.0)",
-        "(1.0, 0.0)",
+        "sin_cos(phi) if elements_act else (0.0, 1.0)",
+        "(0.0, 1.0)",
         (KREF,),
     ),
     Mutant(
@@ -252,8 +252,8 @@ MUTANTS: tuple[Mutant, ...] = (
     Mutant(
         "start.centrifugal_force_left_out",
         MODEL,
-        "centrifugal_n=ball_m * r_orbit * cage_w**2,",
-        "centrifugal_n=0.0 * ball_m * r_orbit * cage_w**2,",
+        "centrifugal_n=ball_m * r_orbit * (cage_w * cage_w),",
+        "centrifugal_n=0.0 * ball_m * r_orbit * (cage_w * cage_w),",
         (f"{FT}::test_static_start_balances_the_kernel_forces",),
     ),
     Mutant(
@@ -274,15 +274,16 @@ MUTANTS: tuple[Mutant, ...] = (
     Mutant(
         "start.balls_seated_not_balanced",
         QS,
-        "        radii = np.hypot(*_balls(rings[:2] * 1e-6, rings[2:] * 1e-6, p).T)\n",
-        "        radii = p.outer_race_radius_m - p.ball_radius_m + seat + e @ (rings[2:] * 1e-6)\n",
+        "            radii = np.sqrt(xy[:, 0] * xy[:, 0] + xy[:, 1] * xy[:, 1])\n",
+        "            radii = p.outer_race_radius_m - p.ball_radius_m + seat"
+        " + _dot(e, rings[2:] * 1e-6)\n",
         ("tests/test_quasistatic.py::test_cwru_start_takes_the_joint_solve",),
     ),
     Mutant(
         "start.ball_weight_left_out",
         QS,
-        "    push = p.centrifugal_n + e @ p.ball_weight_n\n",
-        "    push = p.centrifugal_n + 0.0 * (e @ p.ball_weight_n)\n",
+        "    push = p.centrifugal_n + _dot(e, p.ball_weight_n)\n",
+        "    push = p.centrifugal_n + 0.0 * _dot(e, p.ball_weight_n)\n",
         (f"{FT}::test_static_start_balances_the_kernel_forces",),
     ),
     Mutant(
@@ -445,8 +446,8 @@ MUTANTS: tuple[Mutant, ...] = (
     Mutant(
         "faults.spin_axis_step_half_as_wide",
         SPIN,
-        "k = langevin_kappa(math.exp(-2.0 * diffusion_per_step))",
-        "k = langevin_kappa(math.exp(-diffusion_per_step))",
+        "k = langevin_kappa(detmath.exp(-2.0 * diffusion_per_step))",
+        "k = langevin_kappa(detmath.exp(-diffusion_per_step))",
         (f"{BSA}::test_axis_forgets_its_direction_as_brownian_motion_on_the_sphere",),
     ),
     Mutant(
@@ -481,15 +482,15 @@ MUTANTS: tuple[Mutant, ...] = (
     Mutant(
         "sensor.noise_level_halved",
         SIM,
-        "y += level * rng.standard_normal(n_out)",
-        "y += 0.5 * level * rng.standard_normal(n_out)",
+        "y += level * standard_normal(rng, n_out)",
+        "y += 0.5 * level * standard_normal(rng, n_out)",
         (f"{SC}::test_sensor_noise_is_white_at_the_configured_rms",),
     ),
     Mutant(
         "sensor.noise_held_between_samples",
         SIM,
-        "y += level * rng.standard_normal(n_out)",
-        "y += level * np.repeat(rng.standard_normal(n_out // 2 + 1), 2)[:n_out]",
+        "y += level * standard_normal(rng, n_out)",
+        "y += level * np.repeat(standard_normal(rng, n_out // 2 + 1), 2)[:n_out]",
         (f"{SC}::test_sensor_noise_is_white_at_the_configured_rms",),
     ),
     Mutant(
@@ -659,14 +660,14 @@ MUTANTS: tuple[Mutant, ...] = (
     Mutant(
         "preload.equivalent_squeeze_carries_the_whole_contact_load",
         "bearing_cli/preload.py",
-        "return -2.0 * (q * math.cos(alpha) / k_n) ** (2.0 / 3.0)",
-        "return -2.0 * (q / k_n) ** (2.0 / 3.0)",
+        "x = q * detmath.cos(alpha) / k_n",
+        "x = q / k_n",
         ("tests/test_preload.py",),
     ),
     Mutant(
         "preload.free_contact_angle_without_the_clearance",
         "bearing_cli/preload.py",
-        "return math.acos(1.0 - max(g.clearance_m, 0.0) / (2.0 * a0))",
+        "return 2.0 * detmath.asin(math.sqrt(max(g.clearance_m, 0.0) / (4.0 * a0)))",
         "return 0.0",
         ("tests/test_preload.py",),
     ),
@@ -680,8 +681,8 @@ MUTANTS: tuple[Mutant, ...] = (
     Mutant(
         "pit.strip_without_the_pressure_beyond_its_chord",
         "bearing_cli/pit.py",
-        "strip = c * np.sqrt(np.maximum(big_r**2 - c**2, 0.0)) + big_r**2 * np.arcsin(",
-        "strip = 0.0 * c * np.sqrt(np.maximum(big_r**2 - c**2, 0.0)) + big_r**2 * np.arcsin(",
+        "strip = c * np.sqrt(np.maximum(r2 - c * c, 0.0)) + r2 * detmath.asin_array(",
+        "strip = 0.0 * c * np.sqrt(np.maximum(r2 - c * c, 0.0)) + r2 * detmath.asin_array(",
         ("tests/test_pit.py",),
     ),
     Mutant(
