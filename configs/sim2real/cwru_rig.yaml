@@ -1,23 +1,25 @@
 # The CWRU rig, calibrated by `bearing calibrate` on a healthy record only:
 #   source 97.mat (normal_0_97.mat), sha256 16bf48babcf1c7ac224bc1a81cd9eafdb27e42d5cf559761907e067e8eeadf3c, 1796 rpm, 48000 Hz
 #   priors configs/sim2real/cwru_rig_priors.yaml
-#   fit residual (model vs record broadband PSD, 12 modes): 2.70 dB RMS
-#   direct term corner: 3051 Hz; ambient PSD 6.24e-06 (m/s^2)^2/Hz; electronic white 9.62e-09 (m/s^2)^2/Hz
-#   mode    561.1 Hz  zeta 0.0528  gain 2.478
-#   mode    951.4 Hz  zeta 0.0030  gain 0.226
-#   mode   1940.6 Hz  zeta 0.0095  gain 0.356
-#   mode   2636.3 Hz  zeta 0.0694  gain 1.718
-#   mode   3194.9 Hz  zeta 0.0285  gain 1.387
-#   mode   3776.5 Hz  zeta 0.0313  gain 0.863
-#   mode   5037.3 Hz  zeta 0.0067  gain 0.340
-#   mode   6979.2 Hz  zeta 0.0030  gain 0.077
-#   mode   9101.5 Hz  zeta 0.0030  gain 0.100
-#   mode  11329.3 Hz  zeta 0.0750  gain 0.050
-#   mode  12934.0 Hz  zeta 0.0511  gain 0.110
-#   mode  20359.7 Hz  zeta 0.1500  gain 0.254
+#   fit residual (model vs record broadband PSD, 14 modes): 2.78 dB RMS
+#   direct term corner: 3028 Hz; ambient PSD 6.56e-06 (m/s^2)^2/Hz; electronic white 9.62e-09 (m/s^2)^2/Hz
+#   mode    561.4 Hz  zeta 0.0487  gain 2.390
+#   mode    950.6 Hz  zeta 0.0031  gain 0.222
+#   mode   1557.6 Hz  zeta 0.0030  gain 0.058
+#   mode   1940.4 Hz  zeta 0.0092  gain 0.348
+#   mode   2636.1 Hz  zeta 0.0691  gain 1.687
+#   mode   3194.7 Hz  zeta 0.0286  gain 1.353
+#   mode   3775.3 Hz  zeta 0.0315  gain 0.843
+#   mode   5036.1 Hz  zeta 0.0067  gain 0.329
+#   mode   6896.4 Hz  zeta 0.0031  gain 0.104
+#   mode   7656.0 Hz  zeta 0.0034  gain 0.160
+#   mode   9102.2 Hz  zeta 0.0031  gain 0.090
+#   mode  12451.4 Hz  zeta 0.1104  gain 0.094
+#   mode  13495.2 Hz  zeta 0.0032  gain 0.116
+#   mode  20359.7 Hz  zeta 0.1499  gain 0.240
 #   strongest tones (m/s^2 RMS): 4144 Hz 0.418, 4264 Hz 0.294, 8409 Hz 0.151, 4384 Hz 0.139, 360 Hz 0.119, 1437 Hz 0.111
-#   RMS: record 0.7128 m/s^2, simulated healthy rig 0.6793 m/s^2; kurtosis 2.764 / 2.781
-#   12 kHz residual (simulated healthy rig vs record, broadband PSD 150 Hz - 5 kHz): 2.98 dB RMS
+#   RMS: record 0.7128 m/s^2, simulated healthy rig 0.6800 m/s^2; kurtosis 2.764 / 2.837
+#   12 kHz residual (simulated healthy rig vs record, broadband PSD 150 Hz - 5 kHz): 2.84 dB RMS
 # Fault records were never used. See docs/sim2real.md.
 name: cwru rig (calibrated)
 bearing: 6205-2RS
@@ -52,46 +54,52 @@ sensor:
   path:
     gain: 1.0
     direct_gain: 1.0
-    direct_cutoff_hz: 3050.9
+    direct_cutoff_hz: 3027.9
     modes:
-    - frequency_hz: 561.06
-      damping_ratio: 0.052827
-      gain: 2.4785
-    - frequency_hz: 951.43
-      damping_ratio: 0.0030008
-      gain: 0.22649
-    - frequency_hz: 1940.6
-      damping_ratio: 0.0095309
-      gain: 0.35587
-    - frequency_hz: 2636.3
-      damping_ratio: 0.069366
-      gain: 1.7183
-    - frequency_hz: 3194.9
-      damping_ratio: 0.028494
-      gain: 1.3869
-    - frequency_hz: 3776.5
-      damping_ratio: 0.031326
-      gain: 0.86345
-    - frequency_hz: 5037.3
-      damping_ratio: 0.0067305
-      gain: 0.34045
-    - frequency_hz: 6979.2
-      damping_ratio: 0.0030136
-      gain: 0.077448
-    - frequency_hz: 9101.5
-      damping_ratio: 0.0030011
-      gain: 0.099583
-    - frequency_hz: 11329.0
-      damping_ratio: 0.075001
-      gain: 0.049979
-    - frequency_hz: 12934.0
-      damping_ratio: 0.051064
-      gain: 0.11004
+    - frequency_hz: 561.37
+      damping_ratio: 0.048667
+      gain: 2.3901
+    - frequency_hz: 950.6
+      damping_ratio: 0.0031138
+      gain: 0.22238
+    - frequency_hz: 1557.6
+      damping_ratio: 0.0030241
+      gain: 0.057818
+    - frequency_hz: 1940.4
+      damping_ratio: 0.0091571
+      gain: 0.3475
+    - frequency_hz: 2636.1
+      damping_ratio: 0.069148
+      gain: 1.6869
+    - frequency_hz: 3194.7
+      damping_ratio: 0.028592
+      gain: 1.3525
+    - frequency_hz: 3775.3
+      damping_ratio: 0.031481
+      gain: 0.84329
+    - frequency_hz: 5036.1
+      damping_ratio: 0.0066879
+      gain: 0.32902
+    - frequency_hz: 6896.4
+      damping_ratio: 0.0030932
+      gain: 0.10382
+    - frequency_hz: 7656.0
+      damping_ratio: 0.0033766
+      gain: 0.16021
+    - frequency_hz: 9102.2
+      damping_ratio: 0.0031232
+      gain: 0.089653
+    - frequency_hz: 12451.0
+      damping_ratio: 0.11041
+      gain: 0.093738
+    - frequency_hz: 13495.0
+      damping_ratio: 0.0031525
+      gain: 0.11615
     - frequency_hz: 20360.0
-      damping_ratio: 0.15
-      gain: 0.25362
+      damping_ratio: 0.14989
+      gain: 0.23981
   noise_floor:
-    ambient_psd_m2_s4_per_hz: 6.2364e-06
+    ambient_psd_m2_s4_per_hz: 6.5603e-06
     white_psd_m2_s4_per_hz: 9.617e-09
     pink_psd_at_1khz_m2_s4_per_hz: 0.0
     pink_low_hz: 1.0
