@@ -1,25 +1,23 @@
 # The CWRU rig, calibrated by `bearing calibrate` on a healthy record only:
 #   source 97.mat (normal_0_97.mat), sha256 16bf48babcf1c7ac224bc1a81cd9eafdb27e42d5cf559761907e067e8eeadf3c, 1796 rpm, 48000 Hz, channel fan_end.accel
 #   priors configs/sim2real/cwru_fe_rig_priors.yaml
-#   fit residual (model vs record broadband PSD, 14 modes): 3.63 dB RMS
-#   direct term corner: 1567 Hz; ambient PSD 4.27e-06 (m/s^2)^2/Hz; electronic white 9.62e-09 (m/s^2)^2/Hz
-#   mode    579.6 Hz  zeta 0.0570  gain 3.536
-#   mode    837.5 Hz  zeta 0.0292  gain 3.251
-#   mode   2017.2 Hz  zeta 0.1100  gain 1.485
-#   mode   2521.1 Hz  zeta 0.0196  gain 1.508
-#   mode   3204.5 Hz  zeta 0.0827  gain 1.500
-#   mode   3861.3 Hz  zeta 0.0170  gain 1.973
-#   mode   3991.4 Hz  zeta 0.0084  gain 3.695
-#   mode   4283.5 Hz  zeta 0.0069  gain 0.758
-#   mode   4357.9 Hz  zeta 0.0030  gain 0.735
-#   mode   4394.0 Hz  zeta 0.0030  gain 0.674
-#   mode   5651.4 Hz  zeta 0.0030  gain 0.108
-#   mode   5721.3 Hz  zeta 0.0036  gain 0.283
-#   mode   5846.3 Hz  zeta 0.0035  gain 0.261
-#   mode  21850.0 Hz  zeta 0.1500  gain 0.645
+#   fit residual (model vs record broadband PSD, 12 modes): 3.69 dB RMS
+#   direct term corner: 1567 Hz; ambient PSD 4.35e-06 (m/s^2)^2/Hz; electronic white 9.62e-09 (m/s^2)^2/Hz
+#   mode    579.7 Hz  zeta 0.0562  gain 3.506
+#   mode    837.7 Hz  zeta 0.0294  gain 3.154
+#   mode   2016.9 Hz  zeta 0.1095  gain 1.475
+#   mode   2521.0 Hz  zeta 0.0198  gain 1.490
+#   mode   3199.9 Hz  zeta 0.0825  gain 1.459
+#   mode   3935.3 Hz  zeta 0.0219  gain 3.197
+#   mode   4310.9 Hz  zeta 0.0094  gain 0.781
+#   mode   5133.8 Hz  zeta 0.0044  gain 0.002
+#   mode   5718.7 Hz  zeta 0.0039  gain 0.269
+#   mode   5811.7 Hz  zeta 0.0030  gain 0.111
+#   mode   5851.4 Hz  zeta 0.0030  gain 0.230
+#   mode  21850.0 Hz  zeta 0.1500  gain 0.644
 #   strongest tones (m/s^2 RMS): 4144 Hz 0.400, 4025 Hz 0.341, 4384 Hz 0.193, 8409 Hz 0.189, 568 Hz 0.141, 360 Hz 0.139
-#   RMS: record 0.7712 m/s^2, simulated healthy rig 0.7682 m/s^2; kurtosis 2.760 / 2.981
-#   12 kHz residual (simulated healthy rig vs record, broadband PSD 150 Hz - 5 kHz): 3.37 dB RMS
+#   RMS: record 0.7712 m/s^2, simulated healthy rig 0.7614 m/s^2; kurtosis 2.760 / 2.765
+#   12 kHz residual (simulated healthy rig vs record, broadband PSD 150 Hz - 5 kHz): 3.04 dB RMS
 # Fault records were never used. See docs/sim2real.md.
 name: cwru rig (calibrated)
 bearing: 6203-2RS
@@ -54,52 +52,46 @@ sensor:
   path:
     gain: 1.0
     direct_gain: 1.0
-    direct_cutoff_hz: 1567.1
+    direct_cutoff_hz: 1566.8
     modes:
-    - frequency_hz: 579.56
-      damping_ratio: 0.056988
-      gain: 3.536
-    - frequency_hz: 837.47
-      damping_ratio: 0.029156
-      gain: 3.2506
-    - frequency_hz: 2017.2
-      damping_ratio: 0.10996
-      gain: 1.4854
-    - frequency_hz: 2521.1
-      damping_ratio: 0.019624
-      gain: 1.5079
-    - frequency_hz: 3204.5
-      damping_ratio: 0.082683
-      gain: 1.5003
-    - frequency_hz: 3861.3
-      damping_ratio: 0.01703
-      gain: 1.9732
-    - frequency_hz: 3991.4
-      damping_ratio: 0.0083937
-      gain: 3.6948
-    - frequency_hz: 4283.5
-      damping_ratio: 0.0069018
-      gain: 0.75776
-    - frequency_hz: 4357.9
+    - frequency_hz: 579.74
+      damping_ratio: 0.05618
+      gain: 3.5063
+    - frequency_hz: 837.7
+      damping_ratio: 0.029435
+      gain: 3.154
+    - frequency_hz: 2016.9
+      damping_ratio: 0.10947
+      gain: 1.4746
+    - frequency_hz: 2521.0
+      damping_ratio: 0.019778
+      gain: 1.4901
+    - frequency_hz: 3199.9
+      damping_ratio: 0.082462
+      gain: 1.4595
+    - frequency_hz: 3935.3
+      damping_ratio: 0.021863
+      gain: 3.1965
+    - frequency_hz: 4310.9
+      damping_ratio: 0.0093543
+      gain: 0.78145
+    - frequency_hz: 5133.8
+      damping_ratio: 0.0043862
+      gain: 0.0019126
+    - frequency_hz: 5718.7
+      damping_ratio: 0.0039479
+      gain: 0.26899
+    - frequency_hz: 5811.7
+      damping_ratio: 0.0030001
+      gain: 0.11144
+    - frequency_hz: 5851.4
       damping_ratio: 0.003
-      gain: 0.73514
-    - frequency_hz: 4394.0
-      damping_ratio: 0.003
-      gain: 0.67367
-    - frequency_hz: 5651.4
-      damping_ratio: 0.0030009
-      gain: 0.10784
-    - frequency_hz: 5721.3
-      damping_ratio: 0.0035743
-      gain: 0.28336
-    - frequency_hz: 5846.3
-      damping_ratio: 0.0035023
-      gain: 0.26078
+      gain: 0.22975
     - frequency_hz: 21850.0
       damping_ratio: 0.15
-      gain: 0.64541
+      gain: 0.64353
   noise_floor:
-    ambient_psd_m2_s4_per_hz: 4.2742e-06
+    ambient_psd_m2_s4_per_hz: 4.3534e-06
     white_psd_m2_s4_per_hz: 9.617e-09
     pink_psd_at_1khz_m2_s4_per_hz: 0.0
     pink_low_hz: 1.0
