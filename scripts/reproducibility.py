@@ -60,6 +60,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import yaml
+from same_records import EVERY_CHANNEL  # a sibling script: scripts/ is on sys.path
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 DURATION_S = 0.01  # ~30 e-folds of the chaos: any differing bit shows in the record
@@ -87,45 +88,17 @@ VARIATIONS = [
 NUMBA_GENERIC = Variation("numba-generic", {"NUMBA_CPU_NAME": "generic"}, "LLVM generic x86-64")
 
 # --- the cases -----------------------------------------------------------------------
+SAME_RECORDS_FAULTS = EVERY_CHANNEL["faults"]
 BALL_DEFECT = {"kind": "local_defect", "surface": "ball", "ball_index": 0, "position_deg": 0}
 EVERY_MECHANISM = {
     "name": "every fault mechanism, gravity, a speed ramp, noise",
     "bearing": "6205-2RS",
-    "operating": {
-        "shaft_speed_hz": 30,
-        "shaft_speed_end_hz": 34,
-        "radial_load_n": 300,
-        "unbalance_n": 20,
-        "gravity": {"enabled": True},
-    },
+    "operating": EVERY_CHANNEL["operating"],  # a speed ramp, load, unbalance, gravity
+    # same_records.py's mechanisms (every fault kind on one bearing), and a race waviness
     "faults": [
-        {"kind": "waviness", "surface": "ball", "amplitude_um": 0.2, "order": 3},
+        *SAME_RECORDS_FAULTS[:1],
         {"kind": "waviness", "surface": "outer_race", "amplitude_um": 0.1, "order": 7},
-        {
-            "kind": "roughness",
-            "surface": "inner_race",
-            "max_deviation_um": 0.3,
-            "n_components": 5,
-            "order_min": 2,
-            "order_max": 20,
-        },
-        {
-            "kind": "stiffness_window",
-            "surface": "inner_race",
-            "position_deg": 90,
-            "window_deg": 20,
-            "stiffness_factor": 0.7,
-        },
-        {"kind": "local_defect", "surface": "inner_race", "position_deg": 10, "width_mm": 0.3},
-        {
-            **BALL_DEFECT,
-            "ball_index": 2,
-            "width_mm": 0.3,
-            "depth_um": 2.0,
-            "edge_radius_mm": 0.001,
-            "n_edge_elements": 2,
-        },  # fmt: skip
-        {"kind": "local_defect", "surface": "outer_race", "position_deg": 270, "width_mm": 0.4},
+        *SAME_RECORDS_FAULTS[1:],
     ],
     "sensor": {
         "sample_rate_hz": 20000,
