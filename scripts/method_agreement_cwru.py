@@ -36,7 +36,14 @@ and the wall time of all its starts (noisy) follow.
 
     nice python scripts/method_agreement_cwru.py [--method ark436l2sa] [--starts 6] \\
         [--duration 0.5] [--cases 12k,12k_defect,12k_inner,12k_ball,48k,12k_rig] [--family 0] \\
-        [--max-step 5e-6] [--rate 24000]
+        [--max-step 5e-6] [--rate 24000] [--families 0,1]
+
+``--families 0,1`` runs each seed family in turn (each printed as above) and then compares
+all their starts together, the families being more independent starts of the same
+attractor. A bias that stays below 3 standard errors in each family can exceed it in
+the pooled starts (session 15: rtol 3e-4 at 12 kHz read the outer-race defect's in-band x
+acceleration -4.4 +- 1.2 % and -3.3 +- 1.6 % low in families 0 and 1, and -3.9 +- 1.0 %
+over their 24 starts), so the pooled lines are the verdict docs/integrators.md takes.
 
 ``--rate HZ`` runs the CWRU config's sweep cases at that sensor rate instead (the runs of
 another rate, for the default's threshold: docs/integrators.md, "The default: by the
@@ -200,6 +207,37 @@ def compare(ref: dict, got: dict, method: str) -> list[str]:
     return out
 
 
+def pooled(families: list[dict]) -> dict:
+    """The statistics of several families' starts as one set: each row's starts of every
+    family, in family order."""
+    return {name: np.concatenate([f[name] for f in families]) for name in families[0]}
+
+
+def _compare_family(key: str, family: int, args) -> tuple[dict, dict]:
+    """Run case ``key``'s starts of ``family`` with the reference and the method, print
+    the comparison and the run counts, and return both sets of statistics."""
+    ref, ref_counts, ref_wall = over_starts(
+        key, "dopri5", REFERENCE_RTOL, args.duration, args.starts, family
+    )
+    got, got_counts, got_wall = over_starts(
+        key, args.method, args.rtol, args.duration, args.starts, family, args.max_step
+    )
+    cap = f", max step {args.max_step:g} s" if args.max_step else ""
+    print(f"{CASES[key].label}: {args.starts} starts of {args.duration} s{cap},", end=" ")
+    print(f"family {family}")
+    print("\n".join(compare(ref, got, args.method)))
+    for label, (acc, rej, rhs), wall in (
+        (f"dopri5 rtol {REFERENCE_RTOL:g}", ref_counts, ref_wall),
+        (args.method, got_counts, got_wall),
+    ):
+        print(
+            f"  {label:18s} per start: {acc:.0f} steps, {rej:.0f} rejected, {rhs:.0f} rhs;"
+            f" wall {wall:.1f} s for {args.starts} starts"
+        )
+    sys.stdout.flush()
+    return ref, got
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--method", default="ark436l2sa")
@@ -209,6 +247,11 @@ def main(argv=None) -> int:
     ap.add_argument("--duration", type=float, default=0.5, help="record length, s")
     ap.add_argument("--cases", default="12k,12k_defect,12k_inner,12k_ball,48k,12k_rig")
     ap.add_argument("--family", type=int, default=0, help="seed family of the starts")
+    ap.add_argument(
+        "--families",
+        default=None,
+        help="comma-separated seed families, each printed and then all starts together",
+    )
     ap.add_argument("--rate", type=int, default=None, help="sensor rate of the sweep cases, Hz")
     args = ap.parse_args(argv)
     if args.rate is not None:
@@ -218,25 +261,18 @@ def main(argv=None) -> int:
                 name = case.sweep_run[0]
                 label = re.sub(r"\d+ kHz", f"{args.rate / 1000:g} kHz", case.label, count=1)
                 CASES[key] = Case(case.config, label, (name, args.rate))
+    families = [int(f) for f in args.families.split(",")] if args.families else [args.family]
     for key in args.cases.split(","):
-        ref, ref_counts, ref_wall = over_starts(
-            key, "dopri5", REFERENCE_RTOL, args.duration, args.starts, args.family
-        )
-        got, got_counts, got_wall = over_starts(
-            key, args.method, args.rtol, args.duration, args.starts, args.family, args.max_step
-        )
-        cap = f", max step {args.max_step:g} s" if args.max_step else ""
-        print(f"{CASES[key].label}: {args.starts} starts of {args.duration} s{cap},", end=" ")
-        print(f"family {args.family}")
-        print("\n".join(compare(ref, got, args.method)))
-        for label, (acc, rej, rhs), wall in (
-            (f"dopri5 rtol {REFERENCE_RTOL:g}", ref_counts, ref_wall),
-            (args.method, got_counts, got_wall),
-        ):
-            print(
-                f"  {label:18s} per start: {acc:.0f} steps, {rej:.0f} rejected, {rhs:.0f} rhs;"
-                f" wall {wall:.1f} s for {args.starts} starts"
-            )
+        pooled_ref, pooled_got = [], []
+        for family in families:
+            ref, got = _compare_family(key, family, args)
+            pooled_ref.append(ref)
+            pooled_got.append(got)
+        if len(families) > 1:
+            ref, got = pooled(pooled_ref), pooled(pooled_got)
+            print(f"{CASES[key].label}: families {args.families} together,", end=" ")
+            print(f"{len(families) * args.starts} starts")
+            print("\n".join(compare(ref, got, args.method)))
         sys.stdout.flush()
     return 0
 
