@@ -19,18 +19,17 @@ _Model = SpecModel
 
 # ``simulation.method``, ``simulation.rtol`` and ``simulation.acceleration`` default to
 # ``auto``: the choice measured for the band the sensor records (docs/integrators.md, "The
-# default: by the recorded band"). Accelerations are averaged up to a 48 kHz sensor:
-# sampled, a record there folds the balls' contact modes and the edge impacts into its low
-# band (docs/model.md, "How accelerations are recorded"). The method is ark436l2sa up to a
+# default: by the recorded band"). Accelerations are averaged at every sensor rate: a
+# sampled record folds the balls' contact modes and the edge impacts into its low band,
+# at 12 kHz and, with a local defect, at 100 kHz too (docs/model.md, "How accelerations
+# are recorded"), and it costs a kernel evaluation per instant. The method is ark436l2sa up to a
 # 48 kHz sensor, where it agrees with dopri5 at rtol 1e-6 in 2-4x fewer evaluations: at
 # rtol 1e-4 up to 12 kHz; above, a defect's in-band RMS reads 0.5-1 % high at 1e-4 in every
 # seed family, so there it takes 1e-5. Above 48 kHz, dopri5 at 1e-4, the reference every
-# validation uses, sampled, as every paper case was validated (and records before ``auto``
-# stay as they were).
+# validation uses.
 AUTO = "auto"
 IMEX_UP_TO_SAMPLE_RATE_HZ = 48_000.0
 IMEX_AT_DEFAULT_RTOL_UP_TO_SAMPLE_RATE_HZ = 12_000.0
-AVERAGED_UP_TO_SAMPLE_RATE_HZ = 48_000.0
 DEFAULT_RTOL = 1e-4
 IMEX_WIDE_BAND_RTOL = 1e-5
 RTOL_RANGE = (1e-10, 1e-2)
@@ -49,8 +48,9 @@ def auto_rtol(sample_rate_hz: float, method: str) -> float:
 
 
 def auto_acceleration(sample_rate_hz: float) -> str:
-    """The recording ``simulation.acceleration: auto`` takes at this sensor rate."""
-    return "averaged" if sample_rate_hz <= AVERAGED_UP_TO_SAMPLE_RATE_HZ else "sampled"
+    """The recording ``simulation.acceleration: auto`` takes at this sensor rate: averaged at
+    every rate (since session 15; sampled above 48 kHz before)."""
+    return "averaged"
 
 
 # what a scenario took before ``auto`` existed, when it named none of them, and which of
@@ -92,7 +92,7 @@ class SimulationSpec(_Model):
     acceleration: Literal["auto", "sampled", "averaged"] = Field(
         AUTO,
         description="how acceleration channels are recorded at the integrator rate: auto"
-        " (averaged up to a 48 kHz sensor, sampled above), sampled"
+        " (averaged: the measured choice at every sensor rate), sampled"
         " (force over mass at each instant; content above half that rate, such as the balls'"
         " contact modes and edge impacts, aliases into the record) or averaged (the"
         " fourth-order central second difference of the dense output's displacement: the"

@@ -22,7 +22,8 @@ times (default 5) in turn and each one's fastest run is kept. The last line is
 (the first three for the healthy paper case, the last two for the CWRU rig at 12 kHz).
 ``--method NAME`` sets ``simulation.method`` in every case, once the scenario has that
 field; ``--acceleration sampled|averaged`` sets ``simulation.acceleration`` likewise (the
-CWRU cases take their config's, ``averaged``; the paper configs' is ``sampled``). Usage:
+CWRU cases take their config's, ``averaged``; the paper configs name none and take
+``auto``'s, averaged since session 15, sampled before). Usage:
 ``python scripts/bench.py [--duration 1.0] [--repeat 5] [--method dopri5] [--acceleration
 averaged]``.
 """

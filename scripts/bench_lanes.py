@@ -11,7 +11,7 @@ times, keeping each variant's fastest wall and CPU time:
   outer-race runs of configs/cwru_6205_1797rpm.yaml's sweep: ark436l2sa, rtol 1e-4,
   averaged accelerations);
 - ``paper``: scripts/bench.py's paper case (configs/paper_6003_healthy.yaml: 100 kHz,
-  dopri5, sampled accelerations);
+  dopri5, averaged accelerations since session 15, sampled before);
 - ``paper_defect``: its 1 mm outer-race local defect (configs/paper_local_defect.yaml).
 
 The last line is ``RESULT wall_<case>_l<lanes>=<s> ...``. On a shared machine wall time is

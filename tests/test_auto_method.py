@@ -20,7 +20,6 @@ from bearing_cli.identity import run_id_of
 from bearing_cli.scenario import Scenario, ScenarioError, scenario_from_dict
 from bearing_cli.simulation import simulate
 from bearing_cli.simulation_spec import (
-    AVERAGED_UP_TO_SAMPLE_RATE_HZ,
     IMEX_AT_DEFAULT_RTOL_UP_TO_SAMPLE_RATE_HZ,
     IMEX_UP_TO_SAMPLE_RATE_HZ,
 )
@@ -49,8 +48,8 @@ ARK_DEFAULT_RTOL_UP_TO = IMEX_AT_DEFAULT_RTOL_UP_TO_SAMPLE_RATE_HZ
         (ARK_DEFAULT_RTOL_UP_TO + 1, "ark436l2sa", 1e-5, "averaged"),
         (24_000, "ark436l2sa", 1e-5, "averaged"),
         (IMEX_UP_TO_SAMPLE_RATE_HZ, "ark436l2sa", 1e-5, "averaged"),
-        (IMEX_UP_TO_SAMPLE_RATE_HZ + 1, "dopri5", 1e-4, "sampled"),
-        (100_000, "dopri5", 1e-4, "sampled"),
+        (IMEX_UP_TO_SAMPLE_RATE_HZ + 1, "dopri5", 1e-4, "averaged"),
+        (100_000, "dopri5", 1e-4, "averaged"),
     ],
 )
 def test_auto_takes_the_measured_choice_for_the_sensor_rate(rate_hz, method, rtol, acceleration):
@@ -58,14 +57,15 @@ def test_auto_takes_the_measured_choice_for_the_sensor_rate(rate_hz, method, rto
     assert (sc.simulation.method, sc.simulation.rtol, sc.simulation.acceleration) == ("auto",) * 3
     resolved = (sc.integrator_method, sc.integration_rtol, sc.acceleration_recording)
     assert resolved == (method, rtol, acceleration)
-    assert AVERAGED_UP_TO_SAMPLE_RATE_HZ == IMEX_UP_TO_SAMPLE_RATE_HZ
 
 
 def test_a_method_or_recording_that_is_set_is_taken_as_set():
     sc = _scenario(12_000, method="dopri5", acceleration="sampled")
     assert (sc.integrator_method, sc.acceleration_recording) == ("dopri5", "sampled")
     sc = _scenario(100_000, method="ark436l2sa")
-    assert (sc.integrator_method, sc.acceleration_recording) == ("ark436l2sa", "sampled")
+    assert (sc.integrator_method, sc.acceleration_recording) == ("ark436l2sa", "averaged")
+    sc = _scenario(100_000, acceleration="sampled")
+    assert (sc.integrator_method, sc.acceleration_recording) == ("dopri5", "sampled")
     sc = _scenario(12_000, method="ros34pw2")
     assert (sc.integrator_method, sc.acceleration_recording) == ("ros34pw2", "averaged")
     sc = _scenario(48_000, acceleration="sampled")
@@ -84,20 +84,23 @@ def test_the_tolerance_auto_takes_follows_the_method():
     assert _scenario(100_000, rtol=3e-6).integration_rtol == 3e-6
 
 
-# Ids computed by the code before ``auto`` existed (main 1cda21f), for scenarios whose runs
-# ``auto`` leaves as they were: they must not move, or a resumed dataset would be
-# simulated again.
+# Ids of runs ``auto`` leaves as they were: they must not move, or a resumed dataset would
+# be simulated again. The 12 kHz ones since session 12 (main 68b2ebf; auto's tolerance there
+# is 1e-4); those above 48 kHz since session 15, when ``auto`` began to average the
+# accelerations there too (their ids before: ``IDS_SAMPLED_ABOVE_48K``).
 IDS_BEFORE_AUTO = {
-    (100_000, ()): "2da7fc5940f48446",
-    (100_000, (("method", "dopri5"),)): "2da7fc5940f48446",
-    (100_000, (("method", "dopri5"), ("acceleration", "sampled"))): "2da7fc5940f48446",
-    (48_001, ()): "fec5b85ad22b993f",
-    (100_000, (("rtol", 1e-4),)): "2da7fc5940f48446",
-    # auto's runs at 12 kHz since session 12 (main 68b2ebf): auto's tolerance there is 1e-4
+    (100_000, ()): "9387f2a9399d18ff",
+    (100_000, (("method", "dopri5"),)): "9387f2a9399d18ff",
+    (100_000, (("rtol", 1e-4),)): "9387f2a9399d18ff",
+    (48_001, ()): "ab027583eab6466c",
+    (100_000, (("method", "dopri5"), ("acceleration", "sampled"))): "1b4342c4946cf0f3",
     (12_000, ()): "027a4cda0f2c2e82",
     (12_000, (("rtol", 1e-4),)): "027a4cda0f2c2e82",
     (12_000, (("method", "ark436l2sa"),)): "b437c7dd87ee0c38",
 }
+# the same runs above 48 kHz by the code before session 15 (and before ``auto``, main
+# 1cda21f): dopri5 at 1e-4, sampled
+IDS_SAMPLED_ABOVE_48K = {"2da7fc5940f48446", "fec5b85ad22b993f"}
 
 
 @pytest.mark.parametrize(("key", "run_id"), list(IDS_BEFORE_AUTO.items()))
@@ -115,6 +118,17 @@ def test_runs_that_auto_changes_get_new_ids():
     variants.append({"method": "ark436l2sa"})
     ids = {run_id_of(_scenario(12_000, **v).model_dump(mode="json")) for v in variants}
     assert len(ids) == len(variants) and "4e2a6ff13c0aa019" not in ids
+
+
+def test_runs_averaged_above_48_khz_get_new_ids():
+    """Above 48 kHz a run left at the defaults recorded sampled accelerations until session
+    15 and records averaged ones now: its records differ, so its id must. Spelling out
+    ``acceleration: sampled`` keeps the records and also gets a new id (left out of the
+    dump, it would read as ``auto``)."""
+    for rate_hz in (48_001, 100_000):
+        for variant in ({}, {"method": "dopri5"}, {"acceleration": "sampled"}, {"rtol": 1e-4}):
+            run_id = run_id_of(_scenario(rate_hz, **variant).model_dump(mode="json"))
+            assert run_id not in IDS_SAMPLED_ABOVE_48K
 
 
 def test_runs_the_wide_band_rule_changes_get_new_ids():
@@ -167,7 +181,7 @@ def test_a_sweep_over_the_sensor_rate_resolves_auto_run_by_run():
     plan = expand({**base, "sweep": sweep}, "", "t")
     low, high = (Scenario.model_validate(r.resolved) for r in plan.runs)
     assert (low.integrator_method, low.acceleration_recording) == ("ark436l2sa", "averaged")
-    assert (high.integrator_method, high.acceleration_recording) == ("dopri5", "sampled")
+    assert (high.integrator_method, high.acceleration_recording) == ("dopri5", "averaged")
     plain = _scenario(100_000).model_dump(mode="json")
     assert plan.runs[1].run_id == run_id_of({**plain, "seed": plan.runs[1].seed})
     # a method the base names travels as named, also where it is the old default
