@@ -88,7 +88,7 @@ def test_the_tolerance_auto_takes_follows_the_method():
 # be simulated again. The 12 kHz ones since session 12 (main 68b2ebf; auto's tolerance there
 # is 1e-4); those above 48 kHz since session 15, when ``auto`` began to average the
 # accelerations there too (their ids before: ``IDS_SAMPLED_ABOVE_48K``).
-IDS_BEFORE_AUTO = {
+PINNED_IDS = {
     (100_000, ()): "9387f2a9399d18ff",
     (100_000, (("method", "dopri5"),)): "9387f2a9399d18ff",
     (100_000, (("rtol", 1e-4),)): "9387f2a9399d18ff",
@@ -103,7 +103,7 @@ IDS_BEFORE_AUTO = {
 IDS_SAMPLED_ABOVE_48K = {"2da7fc5940f48446", "fec5b85ad22b993f"}
 
 
-@pytest.mark.parametrize(("key", "run_id"), list(IDS_BEFORE_AUTO.items()))
+@pytest.mark.parametrize(("key", "run_id"), list(PINNED_IDS.items()))
 def test_runs_that_auto_leaves_as_they_were_keep_their_ids(key, run_id):
     rate_hz, simulation = key
     assert run_id_of(_scenario(rate_hz, **dict(simulation)).model_dump(mode="json")) == run_id
