@@ -48,6 +48,8 @@ COMPILED_SHARED = {
     "bearing_cli/integrator.py",
     "bearing_cli/arrow.py",
     "bearing_cli/contact_jacobian.py",
+    "bearing_cli/detmath.py",  # its functions are inlined by the kernel and the controller
+    "bearing_cli/step_control.py",
 }
 TIMEOUT_S = 1200
 
@@ -698,6 +700,120 @@ MUTANTS: tuple[Mutant, ...] = (
         """f'{{"base_seed":{canonical_json(self._base_seed)},"repeat":{repeat},'""",
         """f'{{"base_seed":{canonical_json(self._base_seed)},"repeat":0,'""",
         ("tests/test_sweep.py",),
+    ),
+    # --- session 16: the model build, the designs and the real-data reader --------------
+    Mutant(
+        "geometry.bsf_without_the_square",
+        "bearing_cli/geometry.py",
+        "bsf=0.5 * shaft_hz * g.pitch_diameter_m / g.ball_diameter_m * (1.0 - gamma * gamma),",
+        "bsf=0.5 * shaft_hz * g.pitch_diameter_m / g.ball_diameter_m * (1.0 - gamma),",
+        ("tests/test_geometry.py",),
+    ),
+    Mutant(
+        "geometry.ball_inertia_of_a_cylinder",
+        "bearing_cli/geometry.py",
+        "ball = BodyInertia(ball_mass, 0.4 * ball_mass * (rb * rb))",
+        "ball = BodyInertia(ball_mass, 0.5 * ball_mass * (rb * rb))",
+        ("tests/test_geometry.py",),
+    ),
+    Mutant(
+        "geometry.centrifugal_force_at_the_outer_race",
+        "bearing_cli/geometry.py",
+        "return ball_mass_kg(g) * g.pitch_radius_m * (w * w)",
+        "return ball_mass_kg(g) * g.outer_race_radius_m * (w * w)",
+        ("tests/test_geometry.py",),
+    ),
+    Mutant(
+        "hertz.outer_race_convex",
+        "bearing_cli/hertz.py",
+        "rho_21 = -2.0 / dw * gamma / (1.0 + gamma)",
+        "rho_21 = 2.0 / dw * gamma / (1.0 + gamma)",
+        ("tests/test_hertz.py",),
+    ),
+    Mutant(
+        "hertz.modulus_without_poisson",
+        "bearing_cli/hertz.py",
+        "return young_pa / (1.0 - poisson * poisson)",
+        "return young_pa",
+        ("tests/test_hertz.py",),
+    ),
+    Mutant(
+        "sampling.loguniform_drawn_uniform",
+        "bearing_cli/sampling.py",
+        "values = detmath.exp_array(lo + np.asarray(u, dtype=float) * (hi - lo))",
+        "values = self.low + np.asarray(u, dtype=float) * (self.high - self.low)",
+        ("tests/test_sampling.py",),
+    ),
+    Mutant(
+        "sampling.integer_never_high",
+        "bearing_cli/sampling.py",
+        "count = self.high - self.low + 1\n",
+        "count = self.high - self.low\n",
+        ("tests/test_sampling.py",),
+    ),
+    Mutant(
+        "sampling.lhs_drawn_iid",
+        "bearing_cli/sampling.py",
+        'if self.method == "random":',
+        'if self.method in ("random", "lhs"):',
+        ("tests/test_sampling.py",),
+    ),
+    Mutant(
+        "surfaces.slope_without_the_order",
+        "bearing_cli/surfaces.py",
+        "return _profile_sums(profile, theta, np.zeros_like(a), a * profile.orders)",
+        "return _profile_sums(profile, theta, np.zeros_like(a), a)",
+        ("tests/test_surfaces.py",),
+    ),
+    Mutant(
+        # (the coupling's sign would be an equivalent mutant: it enters det(K - w^2 M) squared)
+        "housing.chain_housing_without_the_ring_spring",
+        "bearing_cli/housing.py",
+        "stiff = np.array([[k_ring, -k_ring], [-k_ring, k_ring + k_housing]])",
+        "stiff = np.array([[k_ring, -k_ring], [-k_ring, k_housing]])",
+        ("tests/test_housing.py",),
+    ),
+    Mutant(
+        "sensor.mode_filter_not_prewarped",
+        "bearing_cli/sensor_path.py",
+        "return 2 * rate_hz * s / c",
+        "return 2 * math.pi * frequency_hz + 0.0 * s / c",
+        ("tests/test_sensor_path.py",),
+    ),
+    Mutant(
+        "sensor.path_response_mode_damping_doubled",
+        "bearing_cli/sensor_path.py",
+        "m.gain * 2 * m.damping_ratio * w * s / (s * s + 2 * m.damping_ratio * w * s + w * w)",
+        "m.gain * 4 * m.damping_ratio * w * s / (s * s + 4 * m.damping_ratio * w * s + w * w)",
+        ("tests/test_sensor_path.py",),
+    ),
+    Mutant(
+        "realdata.cwru_rpm_from_the_table_only",
+        "bearing_cli/realdata/cwru.py",
+        "speed = float(np.asarray(mat[rpm_key]).squeeze()) if rpm_key in mat else info.rpm",
+        "speed = info.rpm",
+        ("tests/test_realdata.py",),
+    ),
+    Mutant(
+        "realdata.cwru_signals_in_g",
+        "bearing_cli/realdata/cwru.py",
+        "signals = {CHANNEL_NAMES[e]: raw[e] * G for e in order}",
+        "signals = {CHANNEL_NAMES[e]: raw[e] for e in order}",
+        ("tests/test_realdata.py",),
+    ),
+    Mutant(
+        "step_control.pi_memory_inverted",
+        "bearing_cli/step_control.py",
+        "/ pow_fast(err_old, BETA) / SAFETY",
+        "* pow_fast(err_old, BETA) / SAFETY",
+        ("tests/test_step_control.py",),
+    ),
+    Mutant(
+        "detmath.sin_cos_reduction_second_part",
+        "bearing_cli/detmath.py",
+        "PIO2_2 = 6.077100506303966e-11",
+        "PIO2_2 = 6.077100506303966e-11 * (1.0 + 1e-9)",
+        ("tests/test_detmath.py",),
     ),
 )
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import math
 import sys
 from pathlib import Path
 
@@ -204,3 +205,17 @@ def test_housing_observables_are_derivatives_and_states():
     assert observable("housing.accel_x", lay) == (DERIVATIVE, lay.vel(lay.housing_body, 0), 1.0)
     assert observable("housing.disp_y", lay) == (STATE, lay.pos(lay.housing_body, 1), 1.0)
     assert observable("sensor.accel_y", lay) == observable("housing.accel_y", lay)
+
+
+def test_chain_frequencies_are_the_roots_of_the_two_mass_determinant():
+    """Ring (m_o on k_o) -> housing (m_h on k_h) -> ground: ``det(K - w^2 M) = 0`` is
+    ``m_o m_h w^4 - (k_o m_h + (k_o + k_h) m_o) w^2 + k_o k_h = 0``, solved in closed form;
+    a housing far stiffer than the ring's support leaves the ring alone on ``k_o``."""
+    m_o, k_o, m_h, k_h = 0.13, 2.0e8, 2.06, 5.0e7
+    b = k_o * m_h + (k_o + k_h) * m_o
+    disc = math.sqrt(b * b - 4 * m_o * m_h * k_o * k_h)
+    w2 = np.array([(b - disc), (b + disc)]) / (2 * m_o * m_h)
+    expected = np.sqrt(w2) / (2 * np.pi)
+    assert chain_frequencies_hz(m_o, k_o, m_h, k_h) == pytest.approx(expected, rel=1e-12)
+    stiff = chain_frequencies_hz(m_o, k_o, m_h, 1e6 * k_o)[0]
+    assert stiff == pytest.approx(math.sqrt(k_o / m_o) / (2 * np.pi), rel=1e-5)

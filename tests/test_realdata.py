@@ -165,3 +165,19 @@ def test_a_built_bearing_datasets_dataset_is_read_through_its_own_reader(tmp_pat
     assert s.fault_type == "inner" and s.fs == 12000 and s.channel == "DE"
     direct = read_cwru(DATA / "cwru_105_de_excerpt.mat", pins()).signals["drive_end.accel"]
     assert np.allclose(s.x, direct)  # read in m/s^2 through bearing_datasets' units
+
+
+def test_the_file_s_own_speed_is_taken_over_the_table_s(tmp_path):
+    """A CWRU file's ``X<nnn>RPM`` is the speed measured during that recording, and it
+    labels the recording; the table's nominal speed (1797 rpm for 105.mat) only stands in
+    when the file carries none. Two files pinned as excerpts of 105.mat, one with 1772
+    rpm, one without."""
+    signal = np.linspace(-1.0, 1.0, 240).reshape(-1, 1)
+    with_rpm, without = tmp_path / "a.mat", tmp_path / "b.mat"
+    sio.savemat(with_rpm, {"X105_DE_time": signal, "X105RPM": np.array([[1772]])})
+    sio.savemat(without, {"X105_DE_time": signal})
+    from bearing_cli.realdata.cwru import sha256_of
+
+    table = {sha256_of(p): {"file": "105.mat"} for p in (with_rpm, without)}
+    assert read_cwru(with_rpm, table).speed_rpm == 1772.0
+    assert read_cwru(without, table).speed_rpm == 1797.0

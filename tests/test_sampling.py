@@ -200,3 +200,25 @@ def test_sampled_sweep_resumes_from_finished_parts(tmp_path):
     run_sweep(plan, out, n_jobs=1, echo=lines.append)
     assert "3 run(s): 1 stored, 2 to simulate" in lines[0], lines
     assert signals_equal(tmp_path / "one.h5", out, rid)
+
+
+def test_integer_and_choice_draws_take_every_value_equally_often():
+    """``integer`` includes both ends and ``choice`` every value, each with probability
+    1/k: 6000 i.i.d. draws, every count within 5 binomial standard errors of n/k."""
+    spec = SampleSpec.model_validate(
+        {
+            "n": 6000,
+            "params": {
+                "i": {"dist": "integer", "low": -1, "high": 2},
+                "c": {"dist": "choice", "values": ["a", "b", "c"]},
+            },
+        }
+    )
+    rows = spec.draws(11)
+    for column, allowed in ((0, [-1, 0, 1, 2]), (1, ["a", "b", "c"])):
+        drawn = [row[column] for row in rows]
+        assert set(drawn) == set(allowed)
+        p = 1 / len(allowed)
+        se = math.sqrt(len(rows) * p * (1 - p))
+        for value in allowed:
+            assert abs(drawn.count(value) - len(rows) * p) < 5 * se
