@@ -815,6 +815,64 @@ MUTANTS: tuple[Mutant, ...] = (
         "PIO2_2 = 6.077100506303966e-11 * (1.0 + 1e-9)",
         ("tests/test_detmath.py",),
     ),
+    Mutant(
+        "identity.ids_depend_on_key_order",
+        IDENT,
+        "obj, sort_keys=True, separators=",
+        "obj, sort_keys=False, separators=",
+        ("tests/test_sweep.py",),
+    ),
+    Mutant(
+        "input.duplicate_yaml_keys_accepted",
+        "bearing_cli/yamlio.py",
+        "                if first is not key_node:\n",
+        "                if False and first is not key_node:\n",
+        ("tests/test_input_files.py",),
+    ),
+    Mutant(
+        # (``duration_s >= 0`` in place of ``> 0`` is refused anyway, by the record's
+        # sample count: near-equivalent, so the mutant is the typo that goes unnoticed)
+        "input.unknown_scenario_keys_ignored",
+        "bearing_cli/spec.py",
+        'model_config = ConfigDict(extra="forbid", validate_default=True)',
+        'model_config = ConfigDict(extra="ignore", validate_default=True)',
+        ("tests/test_input_fields.py", "tests/test_input_files.py"),
+    ),
+    Mutant(
+        "sweep.repeats_collapsed",
+        "bearing_cli/sweep.py",
+        "        for r in range(repeats):\n            seed = point_json.seed(r)\n",
+        "        for r in range(min(repeats, 1)):\n            seed = point_json.seed(r)\n",
+        ("tests/test_sweep.py",),
+    ),
+    Mutant(
+        "features.skewness_sign",
+        "bearing_cli/features/time_domain.py",
+        "return _ratio(float(np.mean(d * d * d)), m2**1.5)",
+        "return _ratio(-float(np.mean(d * d * d)), m2**1.5)",
+        ("tests/test_features_time.py",),
+    ),
+    Mutant(
+        "features.line_amplitude_without_the_enbw",
+        "bearing_cli/features/spectral.py",
+        "return float(np.sqrt(power / HANN_ENBW_BINS)), float(freqs[k])",
+        "return float(np.sqrt(power)), float(freqs[k])",
+        ("tests/test_features_spectral.py",),
+    ),
+    Mutant(
+        "features.noise_floor_mean_taken_for_the_median",
+        "bearing_cli/features/spectral.py",
+        "mean_power = float(np.median(seg[keep])) / np.log(2.0)",
+        "mean_power = float(np.median(seg[keep]))",
+        ("tests/test_features_spectral.py",),
+    ),
+    Mutant(
+        "features.band_energy_nyquist_bin_dropped",
+        "bearing_cli/features/spectral.py",
+        "        mask |= freqs == freqs[-1]\n",
+        "        mask &= freqs != freqs[-1]\n",
+        ("tests/test_features_spectral.py",),
+    ),
 )
 
 

@@ -94,6 +94,8 @@ def test_time_features_of_a_pulse_train_in_closed_form():
     assert set(f) == set(expected)
     for key, value in expected.items():
         assert f[key] == pytest.approx(value, rel=1e-12), key
+        # each indicator's own function too (``time_features`` takes the moments in one pass)
+        assert getattr(time_domain, key)(x) == pytest.approx(value, rel=1e-12), key
 
 
 def test_bad_signals():
