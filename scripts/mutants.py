@@ -873,6 +873,41 @@ MUTANTS: tuple[Mutant, ...] = (
         "        mask &= freqs != freqs[-1]\n",
         ("tests/test_features_spectral.py",),
     ),
+    Mutant(
+        "calibrate.tone_power_with_the_floor",
+        "bearing_cli/calibrate.py",
+        "power = float(np.sum(psd[lo:hi] - broadband[lo:hi]) * df)",
+        "power = float(np.sum(psd[lo:hi]) * df)",
+        ("tests/test_calibrate.py",),
+    ),
+    Mutant(
+        "calibrate.fit_mode_damping_halved",
+        "bearing_cli/calibrate.py",
+        "two_zeta_w = 2 * zeta[None, :] * w",
+        "two_zeta_w = zeta[None, :] * w",
+        ("tests/test_calibrate.py",),
+    ),
+    Mutant(
+        "dask.killed_runs_not_retried_alone",
+        "bearing_cli/dask_backend.py",
+        "for attempt in range(2, self.max_tries + 1):",
+        "for attempt in range(2, 2):",
+        ("tests/test_dask_backend.py",),
+    ),
+    Mutant(
+        "labels.inactive_faults_counted",
+        "bearing_cli/faults/labels.py",
+        "active = [f for f in faults if f.is_active()]",
+        "active = list(faults)",
+        ("tests/test_fault_kinds.py", "tests/test_faults.py"),
+    ),
+    Mutant(
+        "labels.unbalance_not_labelled",
+        "bearing_cli/faults/labels.py",
+        "    if unbalance_n > 0:\n        types.append",
+        "    if unbalance_n > 1e300:\n        types.append",
+        ("tests/test_fault_kinds.py", "tests/test_faults.py"),
+    ),
 )
 
 
