@@ -289,3 +289,23 @@ def test_the_step_error_norm_gives_error_norms_bits_on_the_padded_workspace():
     expected = dp.error_norm(w.y[:n], w.y_new[:n], err, atol, rtol)
     assert dp._step_error_norm(h, w, n) == expected
     assert np.all(w.err_squared[n:] == 0.0)
+
+
+@pytest.mark.parametrize("method", ["dopri5", "ark436l2sa", "ros34pw2"])
+def test_a_sliver_left_before_the_end_is_stepped_not_called_a_collapse(method):
+    """Steps held at ``simulation.max_step_s`` can end a hair short of a piece's end (their
+    sum rounds below it): the last step is then the sliver ``t_end - t``, and the step it
+    proposes, ten times the sliver, is below ``min_step`` (1e-13 s). That is no collapse:
+    the piece is done and the next piece starts from that step and grows it. A run with a
+    step cap of 8 us on the CWRU rig failed this way at the end of its third piece; here 50
+    steps of 0.1 us end 3 fs short of ``t_end``, for each method."""
+    sc = make_scenario(simulation={"method": method, "max_step_s": 1e-7})
+    model = build_model(sc)
+    t_end = 0.0
+    for _ in range(50):
+        t_end += 1e-7  # the integrator's own sum of its 50 capped steps
+    t_end += 3e-15
+    idx = _observed(model)
+    raw = integrate_model(model, t_end, 0.0, 1e-7, 1, np.full(idx.shape, STATE), idx)
+    assert raw.status == 0, raw.stats
+    assert raw.stats.n_accepted == 51
