@@ -926,6 +926,27 @@ MUTANTS: tuple[Mutant, ...] = (
             "tests/test_integrator.py::test_a_sliver_left_before_the_end_is_stepped_not_called_a_collapse",
         ),
     ),
+    Mutant(
+        "kernel.pocket_reaction_missing_on_the_cage",
+        K,
+        "    acc[CAGE_X] += fx_pocket\n",
+        "    acc[CAGE_X] += 0.0 * fx_pocket\n",
+        (f"{FT}::test_pocket_contact_pushes_the_ball_back_to_its_pocket",),
+    ),
+    Mutant(
+        "integrator.first_same_as_last_from_the_wrong_stage",
+        INTEG,
+        "k1[i] = k7[i]  # first same as last",
+        "k1[i] = k6[i]  # first same as last",
+        ("tests/test_integrator.py::test_agrees_with_solve_ivp",),
+    ),
+    Mutant(
+        "imex.implicit_solve_with_twice_gamma",
+        IMEX,
+        "factor_stages(g, h * GAMMA, solve)",
+        "factor_stages(g, 2.0 * h * GAMMA, solve)",
+        (f"{TI}::test_integrate_takes_the_step_the_model_problems_check",),
+    ),
 )
 
 

@@ -344,6 +344,23 @@ def test_pocket_contact_pushes_the_ball_back_to_its_pocket(model):
     m_c, j_c = p.bodies.mass[6], p.bodies.mass[8]
     assert m_c * acc[_dof(model, CAGE, 1)] == pytest.approx(q, rel=1e-12)
     assert j_c * acc[_dof(model, CAGE, 2)] == pytest.approx(rm * q, rel=1e-12)
+    # ball 1, pushed the same way in its pocket at 2 pi / Z: the force and the cage's
+    # reaction have both components, (-sin a, cos a) q (to 1e-9: the pocket's direction
+    # here from libm's sine, in the kernel from detmath's, ~1e-16 apart)
+    y = _free_state(model)
+    a = 2 * np.pi / lay.n_balls
+    tangent = np.array([-math.sin(a), math.cos(a)])
+    centre = rm * np.array([math.cos(a), math.sin(a)])
+    y[lay.pos(FIRST_BALL_BODY + 1, 0)], y[lay.pos(FIRST_BALL_BODY + 1, 1)] = (
+        centre + (c + extra) * tangent
+    )
+    acc, work = _eval(model, y, p)
+    assert work[CONTACT_CAGE, 1] == pytest.approx(q, rel=1e-9)
+    for k in range(2):
+        ball = m_b * acc[_dof(model, FIRST_BALL_BODY + 1, k)]
+        assert ball == pytest.approx(-q * tangent[k], rel=1e-9)
+        assert m_c * acc[_dof(model, CAGE, k)] == pytest.approx(q * tangent[k], rel=1e-9)
+    assert j_c * acc[_dof(model, CAGE, 2)] == pytest.approx(rm * q, rel=1e-9)
 
 
 def test_static_start_balances_the_kernel_forces(model):

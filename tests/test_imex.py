@@ -71,25 +71,27 @@ def _stage_rows(y_stage, nd, z, zp):
     return tuple(y_stage[v0 + r * z : v0 + r * z + zp] for r in range(3))
 
 
-def _step(f, t, y, h, g):
+def _step(f, t, y, h, g, nd=ND, z=Z):
     """One ARK step from ``y`` at ``t`` with the compiled stage arithmetic; returns the new
-    state and the embedded error estimate."""
-    zp = imex.padded_balls(Z)
+    state and the embedded error estimate. ``g``: the one ball's 3x3 block, or the ``z``
+    balls' blocks as ``[row, column, ball]`` (``nd`` DoFs)."""
+    zp = imex.padded_balls(z)
     st = np.zeros((imex.N_STAGE_ROWS, y.shape[0]))
-    y_stage = np.zeros(y.shape[0] + zp - Z)
+    y_stage = np.zeros(y.shape[0] + zp - z)
     implicit = np.zeros((imex.N_STAGES, 3, zp))
     blocks = np.zeros((3, 3, zp))  # [row, column, ball], the padding lanes zero
-    blocks[:, :, :Z] = g[:, :, None]
+    blocks[:, :, :z] = g[:, :, None] if g.ndim == 2 else g[:, :, :z]
     solve = np.zeros((3, 3, zp))
     w = _ball_vectors(zp)
     st[imex.Y] = y
     st[imex.F0] = f(t, y)
     imex.factor_stages(blocks, h * imex.GAMMA, solve)
+    first_velocity = nd + FIRST_BALL_DOF
     for r, v in enumerate((w.vx, w.vy, w.vw)):
-        v[:Z] = y[BALL_V[r] : BALL_V[r] + Z]
-    sv = _stage_rows(y_stage, ND, Z, zp)
+        v[:z] = y[first_velocity + r * z : first_velocity + (r + 1) * z]
+    sv = _stage_rows(y_stage, nd, z, zp)
     for s in range(1, imex.N_STAGES):
-        imex._stage(s, h, st, y_stage, sv, implicit, blocks, solve, w, Z)
+        imex._stage(s, h, st, y_stage, sv, implicit, blocks, solve, w, z)
         st[imex.FIRST_STAGE + s - 1] = f(t + imex.C_NODES[s] * h, y_stage[: y.shape[0]])
     imex._combine(h, st)
     return st[imex.Y_NEW].copy(), st[imex.ERR].copy()
@@ -578,3 +580,37 @@ def test_damping_blocks_refreshed_every_k_steps_keep_the_step(monkeypatch):
 def test_refresh_every_is_at_least_one():
     with pytest.raises(ValueError, match="refresh_every must be at least 1, got 0"):
         imex.new_workspace(_cwru_12k_healthy(0.01).layout, refresh_every=0)
+
+
+def test_integrate_takes_the_step_the_model_problems_check():
+    """One step of ``imex.integrate`` on the bearing model is ``_step``, the stage
+    arithmetic the closed-form tests above check: with the compiled kernel for ``f`` and the
+    balls' damping blocks assembled at the start (``ball_relaxation``), to the last bit
+    (the same compiled pieces in the same order; ``_combine_error_norm`` gives
+    ``_combine``'s bits). The 6003 under 100 N, one step of 0.1 us from the quasi-static
+    start, where ``h G`` reaches ~0.1 on the loaded balls' spin, so a wrong implicit
+    solve shows far above rounding."""
+    from conftest import make_scenario
+
+    from bearing_cli import contact_jacobian, kernel
+    from bearing_cli.channels import STATE
+    from bearing_cli.simulation import integrate_model
+
+    model = build_model(make_scenario(simulation={"method": "ark436l2sa", "max_step_s": 1e-7}))
+    lay, params = model.layout, model.params
+    z = lay.n_balls
+    work = kernel.new_workspace(z)
+
+    def f(t, y):
+        dydt = np.zeros_like(y)
+        kernel.rhs(t, y, params, dydt, work)
+        return dydt
+
+    f(0.0, model.y0)  # the kernel's output at the start, which the blocks are read from
+    blocks = np.zeros((3, 3, imex.padded_balls(z)))
+    imex.ball_relaxation(model.y0, params, work, contact_jacobian.new_jacobian(lay), blocks)
+    assert np.abs(blocks).max() * 1e-7 > 0.01  # the implicit part matters at this step
+    expected, _ = _step(f, 0.0, model.y0, 1e-7, blocks, nd=lay.n_dof, z=z)
+    raw = integrate_model(model, 1e-7, 0.0, 1e-7, 1, np.full(1, STATE), np.zeros(1, int))
+    assert raw.status == 0 and raw.stats.n_accepted == 1
+    np.testing.assert_array_equal(raw.y_final, expected)
