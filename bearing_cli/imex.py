@@ -513,8 +513,7 @@ def integrate(state, t0, t_end, params, options, recording, workspace):
             rejected_last = True
             n_rhs += _refresh_after_rejection(g_age, t, y, ref, full, f1, contact, jac, g)
             g_age = 0
-        # (a final sliver step proposes a step below h_min: the span is done, no collapse)
-        if h < h_min and t < t_end:
+        if step_control.step_collapsed(h, h_min, t, t_end):
             status = STEP_COLLAPSE
             t_fail = t
             break

@@ -436,8 +436,7 @@ def integrate(state, t0, t_end, params, options, recording, workspace):
             h = step_control.pi_rejected(h, en, EXPONENT)
             n_rej += 1
             rejected_last = True
-        # (a final sliver step proposes a step below h_min: the span is done, no collapse)
-        if h < h_min and t < t_end:
+        if step_control.step_collapsed(h, h_min, t, t_end):
             status = STEP_COLLAPSE
             t_fail = t
             break

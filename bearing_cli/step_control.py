@@ -16,7 +16,8 @@ this module for the next step:
   term would feed back).
 
 After a rejection the next accepted step does not grow. A non-finite trial state retries
-with the step times ``MIN_SHRINK``. Every function is ``inline="always"``: the integrators'
+with the step times ``MIN_SHRINK``. ``step_collapsed`` says when the next step has become
+too small to go on. Every function is ``inline="always"``: the integrators'
 loops compile them in place, with the operations in the order they had there. The powers
 are ``detmath.pow_fast`` (libm's ``pow`` differs between CPUs in the last bit, and a step size
 that differs in one bit gives another realisation of the chaotic model).
@@ -77,3 +78,13 @@ def i_accepted(h, err, exponent, max_growth, rejected_last):
 def i_rejected(h, err, exponent):
     """The retried step after step ``h`` was rejected with error ``err > 1``."""
     return h * max(MIN_SHRINK, SAFETY * pow_fast(err, exponent))
+
+
+@njit(cache=True, inline="always", _nrt=False)
+def step_collapsed(h, h_min, t, t_end):
+    """Whether the next step ``h`` has fallen below ``h_min`` before the span's end ``t_end``
+    (``t``: where the integration stands). Not at the end: a final step that was only the
+    sliver left before ``t_end`` proposes ten times the sliver, which may be below
+    ``h_min`` although the span is done (docs/integrators.md, "A capped run that failed at
+    a piece's end")."""
+    return h < h_min and t < t_end

@@ -909,19 +909,10 @@ MUTANTS: tuple[Mutant, ...] = (
         ("tests/test_fault_kinds.py", "tests/test_faults.py"),
     ),
     Mutant(
-        "integrator.sliver_called_a_collapse",
-        INTEG,
-        "        if h < h_min and t < t_end:\n            status = STEP_COLLAPSE\n",
-        "        if h < h_min:\n            status = STEP_COLLAPSE\n",
-        (
-            "tests/test_integrator.py::test_a_sliver_left_before_the_end_is_stepped_not_called_a_collapse",
-        ),
-    ),
-    Mutant(
-        "imex.sliver_called_a_collapse",
-        IMEX,
-        "        if h < h_min and t < t_end:\n            status = STEP_COLLAPSE\n",
-        "        if h < h_min:\n            status = STEP_COLLAPSE\n",
+        "step_control.sliver_called_a_collapse",
+        "bearing_cli/step_control.py",
+        "return h < h_min and t < t_end",
+        "return h < h_min",
         (
             "tests/test_integrator.py::test_a_sliver_left_before_the_end_is_stepped_not_called_a_collapse",
         ),
