@@ -47,10 +47,9 @@ def auto_rtol(sample_rate_hz: float, method: str) -> float:
     return IMEX_WIDE_BAND_RTOL if method == "ark436l2sa" and wide_band else DEFAULT_RTOL
 
 
-def auto_acceleration(sample_rate_hz: float) -> str:
-    """The recording ``simulation.acceleration: auto`` takes at this sensor rate: averaged at
-    every rate (since session 15; sampled above 48 kHz before)."""
-    return "averaged"
+# the recording ``simulation.acceleration: auto`` takes, at every sensor rate since session
+# 15 (sampled above 48 kHz before)
+AUTO_ACCELERATION = "averaged"
 
 
 # what a scenario took before ``auto`` existed, when it named none of them, and which of
@@ -124,7 +123,7 @@ class SimulationSpec(_Model):
     def acceleration_at(self, sample_rate_hz: float) -> str:
         """How a run recording at ``sample_rate_hz`` records its accelerations."""
         if self.acceleration == AUTO:
-            return auto_acceleration(sample_rate_hz)
+            return AUTO_ACCELERATION
         return self.acceleration
 
     def spell_as_before_auto(self, dumped: dict, sample_rate_hz: float) -> None:
@@ -142,7 +141,7 @@ class SimulationSpec(_Model):
         }
         by_auto = {
             "method": auto_method(sample_rate_hz),
-            "acceleration": auto_acceleration(sample_rate_hz),
+            "acceleration": AUTO_ACCELERATION,
             "rtol": auto_rtol(sample_rate_hz, method),
         }
         for name, legacy in LEGACY_CHOICE.items():
