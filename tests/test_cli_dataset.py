@@ -179,3 +179,51 @@ def test_sweep_then_info(tmp_path):
         assert part in result.output, result.output
     result = invoke("info", tmp_path / "cfg.yaml")
     assert result.exit_code == 2 and "is not an HDF5 file" in result.output
+
+
+FAULT_SETS = """\
+name: cli faults
+bearing: "6003"
+operating: {shaft_speed_hz: 100, radial_load_n: 100}
+sensor: {sample_rate_hz: 20000}
+simulation: {duration_s: 0.005, warmup_s: 0.002}
+seed: 1
+sweep:
+  grid:
+    faults:
+      - []
+      - [{kind: local_defect, surface: outer_race, position_deg: 270, width_mm: 0.2},
+         {kind: local_defect, surface: inner_race, position_deg: 0, width_mm: 0.2}]
+      - [{kind: local_defect, surface: outer_race, position_deg: 270, width_mm: 0.2},
+         {kind: local_defect, surface: inner_race, position_deg: 0, width_mm: 0.3}]
+"""
+
+
+def test_info_counts_and_names_swept_fault_sets(tmp_path):
+    """Three fault sets are three values, each read as its faults' kinds, surfaces and
+    sizes. The two sets with defects differ only in the second defect's width, beyond the
+    characters a cell shows: they read alike but count as two (cut to a cell's length
+    first, as JSON, they were counted as one)."""
+    cfg = tmp_path / "cfg.yaml"
+    cfg.write_text(FAULT_SETS)
+    out = tmp_path / "out.h5"
+    result = invoke("sweep", cfg, "-o", out, "-j", "1", "--no-progress")
+    assert result.exit_code == 0, result.output
+    result = invoke("info", out)
+    assert result.exit_code == 0, result.output
+    text = " ".join(result.output.split())  # rich folds long lines
+    assert "faults: 3 value(s): [], local_defect outer_race edge_radius_mm=" in text, text
+    assert "position_deg=270 width_mm=0.2; local_defect inner_race" in text, text
+
+
+def test_value_text_of_structures():
+    """Swept structures read in a few words, unset fields left out; scalars as before."""
+    from bearing_cli.cli.common import CELL_CHARS, value_text
+
+    fault = {"kind": "waviness", "surface": "inner_race", "amplitude_um": 0.5, "ball_index": None}
+    assert value_text([fault]) == "waviness inner_race amplitude_um=0.5"
+    assert value_text(json.dumps([fault], sort_keys=True)) == value_text([fault])
+    assert value_text({"b": [1.25, 2], "a": 1}) == "a=1 b=1.25; 2"
+    assert value_text([]) == "[]" and value_text(0.1 + 0.2) == "0.3"
+    assert value_text("[not json") == "[not json"
+    assert len(value_text("x" * 100)) == CELL_CHARS

@@ -113,12 +113,46 @@ def console(stderr: bool = False):
     return Console(stderr=stderr, width=None if tty else 160, highlight=False)
 
 
+CELL_CHARS = 40  # a scalar's cell
+STRUCTURED_CELL_CHARS = 120  # a list or mapping's (a swept fault set): the table folds it
+
+
 def value_text(value) -> str:
-    """A table cell: floats to 6 digits, anything else as JSON, at most 40 characters."""
+    """A table cell: floats to 6 digits; a list or mapping (or the JSON text of one, as the
+    runs table stores a swept fault set) in ``structured_text``'s short form; anything else
+    as JSON. At most ``CELL_CHARS`` characters, ``STRUCTURED_CELL_CHARS`` for structures."""
     if isinstance(value, float):
         return f"{value:.6g}"
-    text = value if isinstance(value, str) else json.dumps(value)
-    return text if len(text) <= 40 else text[:37] + "..."
+    if isinstance(value, str) and value[:1] in ("[", "{"):
+        try:
+            value = json.loads(value)
+        except ValueError:
+            pass
+    if isinstance(value, list | dict):
+        return _cut(structured_text(value), STRUCTURED_CELL_CHARS)
+    return _cut(value if isinstance(value, str) else json.dumps(value), CELL_CHARS)
+
+
+def structured_text(value) -> str:
+    """A list or mapping in a few words: a mapping with a ``kind`` (a fault) as its kind and
+    surface followed by its other set fields, ``key=value`` in the order of their names
+    (as the runs table stores them; unset ones, None, left out), so that two faults on
+    different surfaces differ early in the text; list items joined by ``; ``."""
+    if isinstance(value, list):
+        return "; ".join(structured_text(v) for v in value) if value else "[]"
+    if not isinstance(value, dict):
+        return f"{value:.6g}" if isinstance(value, float) else json.dumps(value)
+    head = [str(value[k]) for k in ("kind", "surface") if k in value and "kind" in value]
+    rest = [
+        f"{k}={structured_text(v)}"
+        for k, v in sorted(value.items())
+        if v is not None and not (k in ("kind", "surface") and "kind" in value)
+    ]
+    return " ".join(head + rest)
+
+
+def _cut(text: str, limit: int) -> str:
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 # --- progress --------------------------------------------------------------------------

@@ -48,7 +48,8 @@ def info(
     out.print(f"runs: {s.n_runs} (" + ", ".join(f"{n} {k}" for k, n in s.statuses.items()) + ")")
     out.print("labels: " + ", ".join(f"{t} @ {loc}: {n}" for (t, loc), n in s.labels.items()))
     for swept in s.swept:
-        values = sorted({value_text(x) for x in swept.values})
+        # counted before they are cut to a cell's length, where two can read alike
+        values = [value_text(x) for x in swept.values]
         shown = ", ".join(values[:12]) + (", ..." if len(values) > 12 else "")
         out.print(f"  {swept.path}: {len(values)} value(s): {shown}")
     out.print("channels: " + (", ".join(f"{c} ({n})" for c, n in s.channels.items()) or "none"))
