@@ -41,35 +41,16 @@ from pathlib import Path
 
 import numpy as np
 import yaml
+from bench_sweep import CONFIG  # the same scenario as the joblib sweep's benchmark
 
 from bearing_cli.backends import LocalBackend
 from bearing_cli.dask_backend import DaskBackend
 from bearing_cli.runner import run_sweep
 from bearing_cli.sweep import expand
 
-CONFIG = """\
-name: bench dask
-bearing: "6003"
-operating:
-  shaft_speed_hz: 530
-  radial_load_n: 100
-  unbalance_n: 100
-  gravity: {{enabled: false}}
-sensor:
-  sample_rate_hz: {fs}
-  channels: [outer_ring.accel_x, outer_ring.accel_y]
-  noise: {{accel_rms_m_s2: 0.1}}
-simulation:
-  duration_s: {duration}
-  warmup_s: 0.01
-seed: {seed}
-sweep:
-  repeats: {runs}
-"""
-
 
 def plan_of(runs: int, duration: float, fs: float, seed: int):
-    text = CONFIG.format(runs=runs, duration=duration, fs=fs, seed=seed)
+    text = CONFIG.format(name="bench dask", runs=runs, duration=duration, fs=fs, seed=seed)
     return expand(yaml.safe_load(text), text, f"bench-{seed}.yaml")
 
 

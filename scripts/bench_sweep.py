@@ -29,8 +29,10 @@ import tempfile
 import time
 from pathlib import Path
 
+# the paper's 6003 at 530 Hz with unbalance and sensor noise, one run per repeat (each with
+# its own seed); scripts/bench_dask.py sweeps the same scenario
 CONFIG = """\
-name: bench
+name: {name}
 bearing: "6003"
 operating:
   shaft_speed_hz: 530
@@ -44,7 +46,7 @@ sensor:
 simulation:
   duration_s: {duration}
   warmup_s: 0.01
-seed: 1
+seed: {seed}
 sweep:
   repeats: {runs}
 """
@@ -73,7 +75,7 @@ print(json.dumps({"wall_s": wall, "rss_mb": rss_mb, "runs": summary.n_runs,
 
 def sweep(tmp: Path, name: str, runs: int, duration: float, fs: float, jobs: int) -> dict:
     cfg = tmp / f"{name}.yaml"
-    cfg.write_text(CONFIG.format(runs=runs, duration=duration, fs=fs))
+    cfg.write_text(CONFIG.format(name="bench", runs=runs, duration=duration, fs=fs, seed=1))
     out = tmp / f"{name}.h5"
     proc = subprocess.run(
         [sys.executable, "-c", CHILD, str(cfg), str(out), str(jobs)],
