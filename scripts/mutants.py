@@ -89,6 +89,7 @@ IDENT = "bearing_cli/identity.py"
 FT = "tests/test_force_terms.py"
 SC = "tests/test_sensor_chain.py"
 CS = "tests/test_crash_safety.py"
+CF = "tests/test_cli_features.py"
 
 MUTANTS: tuple[Mutant, ...] = (
     # --- kernel: every force term -----------------------------------------------------
@@ -630,6 +631,20 @@ MUTANTS: tuple[Mutant, ...] = (
         "        dataset.remove_parts(self.output)\n        dataset.shards.remove_unreferenced",
         "        dataset.shards.remove_unreferenced",
         (f"{CS}::test_resume_simulates_only_the_runs_without_a_part",),
+    ),
+    Mutant(
+        "dataset.feature_rows_dropped_by_a_sweep",
+        "bearing_cli/dataset/assembly.py",
+        "        if previous is not None:\n            carry_current_rows(",
+        "        if False:\n            carry_current_rows(",
+        (f"{CF}::test_a_sweep_that_rewrites_the_dataset_keeps_the_current_feature_rows",),
+    ),
+    Mutant(
+        "dataset.stale_feature_rows_carried",
+        "bearing_cli/dataset/feature_rows.py",
+        "        if rid in run_attrs and stored.fingerprints[rid] == fingerprint(run_attrs[rid])\n",
+        "        if rid in run_attrs\n",
+        (f"{CF}::test_a_sweep_that_rewrites_the_dataset_keeps_the_current_feature_rows",),
     ),
     Mutant(
         "dataset.ids_ignore_the_seed",

@@ -102,6 +102,38 @@ def test_features_end_to_end(dataset, tmp_path):
     assert "outer_ring.accel_x:norm_p0.5_a0" not in pd.read_parquet(out).columns
 
 
+def test_a_sweep_that_rewrites_the_dataset_keeps_the_current_feature_rows(dataset, tmp_path):
+    """Cron keeps a dataset current with ``bearing sweep`` then ``bearing features``. A
+    sweep that adds runs writes the dataset anew; the feature rows of the runs it kept come
+    along unchanged, so the next ``features`` computes only the new runs. Rows of runs the
+    config drops do not, nor those of runs simulated again (``--recompute``), whether the
+    dataset stays one file or is spread over shards."""
+    data = fresh_copy(dataset, tmp_path)
+    assert "4 computed, 0 current" in invoke("features", data, "-o", tmp_path / "a.csv").stdout
+    before = read_feature_group(data)
+    config = tmp_path / "sweep.yaml"
+    config.write_text(SWEEP.replace("[200, 300]", "[200, 300, 400]"))
+    summary = run_sweep(load_plan(config), data, n_jobs=1, echo=lambda _m: None)
+    assert (summary.computed, summary.reused) == (2, 4)
+    carried = read_feature_group(data)
+    assert carried.fingerprints == before.fingerprints
+    pd.testing.assert_frame_equal(carried.values, before.values)
+    assert carried.digest == before.digest and carried.version == before.version
+    r = invoke("features", data, "-o", tmp_path / "b.csv", "-j", "1")
+    assert r.exit_code == 0, r.output
+    assert "2 computed, 4 current" in r.stdout
+    six = read_feature_group(data)
+    config.write_text(SWEEP.replace("[200, 300]", "[300]"))
+    run_sweep(load_plan(config), data, n_jobs=1, echo=lambda _m: None, shard_size=1)
+    kept = read_feature_group(data)  # now the shards' index
+    runs, _ = load(data)
+    assert sorted(kept.values.index) == sorted(runs["recording_id"]) and len(runs) == 2
+    pd.testing.assert_frame_equal(kept.values, six.values.loc[kept.values.index])
+    # recomputed runs keep their ids but not their samples: their rows are stale
+    run_sweep(load_plan(config), data, n_jobs=1, echo=lambda _m: None, recompute=True)
+    assert read_feature_group(data) is None
+
+
 def test_stored_features_of_a_known_signal_are_its_closed_forms(dataset, tmp_path):
     """The stored samples of one run replaced by ``A sin(2 pi f_s t)`` (A = 3 m/s^2 at the
     run's shaft speed: 4 or 6 whole periods in 20 ms, on a bin): the stored features of that

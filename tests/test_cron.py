@@ -264,7 +264,8 @@ def test_failed_run_is_recorded_and_the_sweep_goes_on(tmp_path, jobs):
 
 
 def test_crontab_line_exit_codes(tmp_path):
-    """The README's crontab line: exit 0 when done, 2 for a bad config."""
+    """The README's crontab lines: the sweep exits 0 when done, 2 for a bad config; the
+    features after it, 0, with plain lines for the log."""
     cfg, out = tmp_path / "cfg.yaml", tmp_path / "out.h5"
     cfg.write_text(config([80]))
     ok = subprocess.run(
@@ -276,6 +277,15 @@ def test_crontab_line_exit_codes(tmp_path):
     )
     assert ok.returncode == 0, ok.stderr
     assert "[1/1] run" in ok.stdout  # plain log lines, not a progress bar
+    table = subprocess.run(  # the README's second line: the training table after the sweep
+        bearing("features", out, "-o", tmp_path / "table.parquet"),
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env={**os.environ, "TERM": "dumb"},
+    )
+    assert table.returncode == 0, table.stderr
+    assert "features: 1/1 run(s)" in table.stderr and "1 computed" in table.stdout
     cfg.write_text(config([80]).replace("seed: 5", "seed: -1"))
     bad = subprocess.run(
         bearing("sweep", cfg, "-o", out), capture_output=True, text=True, timeout=300

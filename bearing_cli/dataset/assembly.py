@@ -5,7 +5,8 @@ same directory (``write_header``: tables, root attributes, config, provenance; t
 runs copied chunk for chunk from the previous output or the parts, or written from
 memory), ``fsync``-ed and renamed over ``<out>`` (``safety.staged`` and
 ``safety.publish``), after which the parts are deleted. A kill during assembly leaves
-the old output intact and the parts for the next invocation.
+the old output intact and the parts for the next invocation. The stored features of the
+runs kept unchanged come along (``feature_rows.carry_current_rows``).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from typing import Any, Protocol
 
 import h5py
 
+from .feature_rows import carry_current_rows
 from .integrity import FORMAT, FORMAT_VERSION
 from .records import RunRecord, Source, utc_now, versions, write_run, write_text
 from .safety import StoreError, parts_dir, publish, staged
@@ -54,7 +56,7 @@ def assemble(
     if missing:
         raise StoreError(f"internal error: runs without results: {missing[:5]}")
     with staged(output, publish) as tmp:
-        write_header(tmp, plan, records, command)
+        write_header(tmp, plan, records, command, previous=output)
         with h5py.File(tmp, "a") as f:
             group = f.create_group("runs")
             for rid, (rec, samples) in fresh.items():
@@ -63,10 +65,15 @@ def assemble(
 
 
 def write_header(
-    path: Path, plan: DatasetPlan, records: dict[str, RunRecord], command: str
+    path: Path,
+    plan: DatasetPlan,
+    records: dict[str, RunRecord],
+    command: str,
+    previous: Path | None = None,
 ) -> dict:
     """Create ``path`` with everything of a dataset but the runs: the tables, the root
-    attributes, the config and the provenance (returned)."""
+    attributes, the config and the provenance (returned), and the rows of the ``previous``
+    file's stored features that are still current for ``records`` (``feature_rows``)."""
     runs, signals = build_tables(plan, records)
     with h5py.File(path, "w"):
         pass
@@ -104,6 +111,8 @@ def write_header(
         )
         write_text(f, "config.yaml", plan.text)
         write_text(f, "provenance.json", json.dumps(provenance, indent=1, sort_keys=True))
+        if previous is not None:
+            carry_current_rows(previous, f, {rid: rec.attrs() for rid, rec in records.items()})
     return provenance
 
 

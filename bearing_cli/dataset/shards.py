@@ -244,7 +244,7 @@ class ShardedOutput:
         text = h5py.string_dtype()
         with safety.staged(self.output, safety.publish) as tmp:
             records = {rid: s.record for rid, s in sources.items()}
-            write_header(tmp, plan, records, command)
+            write_header(tmp, plan, records, command, previous=self.output)
             with h5py.File(tmp, "a") as f:
                 f.attrs["bearing_shard_size"] = np.int64(self.shard_size)
                 runs = f.create_group("runs")  # every dataset has one; here it stays empty

@@ -6,16 +6,7 @@ read-only and read one run at a time, so memory stays at one run per worker. The
 is the runs table (labels, operating point, swept parameters) joined with one column per
 ``<channel>:<feature>``, one row per run.
 
-Stored in the dataset as the group ``/features`` (see ``write_feature_group``)::
-
-    /features                 attrs: feature_set_version, config_digest, config (JSON),
-                              computed_utc, bearing_version, n_runs, n_columns
-    /features/recording_id    (n_runs,) run ids
-    /features/fingerprint     (n_runs,) what identifies the run's samples (computed_utc
-                              and n_samples of /runs/<id>): a recomputed run is stale
-    /features/columns         (n_columns,) column names
-    /features/values          (n_runs, n_columns) float64, NaN where undefined
-
+Stored in the dataset as the group ``/features`` (its layout: ``dataset.feature_rows``).
 A re-run computes only the runs whose row is missing, whose fingerprint changed, or all
 of them if the feature set's version or parameters (``config_digest``) changed. Writing
 follows ``dataset.safety``'s rule that a dataset is only ever replaced whole: the file is
@@ -41,6 +32,13 @@ import h5py
 import numpy as np
 import pandas as pd
 
+from ..dataset.feature_rows import (  # noqa: F401  (GROUP, StoredFeatures: re-exported)
+    GROUP,
+    StoredFeatures,
+    fingerprint,
+    read_feature_group,
+    write_feature_rows,
+)
 from ..dataset.reader import Dataset, open_dataset
 from ..dataset.records import channel_names, utc_now, versions
 from ..dataset.safety import LockedError, OutputLock, StoreError, clean_temporaries, staged
@@ -59,7 +57,6 @@ from .ranking import (  # noqa: F401  (re-exported: the table's users rank it)
     rank_features,
 )
 
-GROUP = "features"
 TABLE_SUFFIXES = (".parquet", ".csv")
 
 
@@ -100,11 +97,6 @@ def run_shaft_hz(runs_row: pd.Series, parameters: dict | None = None) -> float:
         if end:
             return 0.5 * (float(op.get("shaft_speed_hz", start)) + float(end))
     return start
-
-
-def fingerprint(attrs) -> str:
-    """Identity of a run's samples: when it was computed and how many samples it has."""
-    return f"{attrs.get('computed_utc', '')}|{int(attrs.get('n_samples', 0))}"
 
 
 # --- one run (in a worker) -------------------------------------------------------------
@@ -192,39 +184,6 @@ def run_features(
 
 
 # --- the features group ----------------------------------------------------------------
-@dataclass
-class StoredFeatures:
-    values: pd.DataFrame  # index recording_id, one column per feature
-    fingerprints: dict[str, str]
-    version: str
-    digest: str
-
-
-def read_feature_group(path: str | Path) -> StoredFeatures | None:
-    """The ``/features`` group of a dataset (None if there is none or it is unreadable)."""
-    try:
-        with h5py.File(path, "r") as f:
-            if GROUP not in f:
-                return None
-            g = f[GROUP]
-            ids = g["recording_id"].asstr()[()].tolist()
-            fps = g["fingerprint"].asstr()[()].tolist()
-            columns = g["columns"].asstr()[()].tolist()
-            values = (
-                g["values"][()] if len(ids) and len(columns) else np.zeros((len(ids), len(columns)))
-            )
-            return StoredFeatures(
-                values=pd.DataFrame(
-                    values, index=pd.Index(ids, name="recording_id"), columns=columns
-                ),
-                fingerprints=dict(zip(ids, fps, strict=True)),
-                version=str(g.attrs.get("feature_set_version", "")),
-                digest=str(g.attrs.get("config_digest", "")),
-            )
-    except (OSError, KeyError, ValueError):
-        return None
-
-
 def write_feature_group(
     path: str | Path, values: pd.DataFrame, fingerprints: dict[str, str], config: FeatureConfig
 ) -> None:
@@ -233,36 +192,20 @@ def write_feature_group(
     Call with the dataset's lock held (``OutputLock``).
     """
     path = Path(path)
-    str_dt = h5py.string_dtype()
     with staged(path) as tmp:  # fsync-ed and renamed over the dataset, or deleted
         shutil.copyfile(path, tmp)
         with h5py.File(tmp, "a") as f:
-            if GROUP in f:
-                del f[GROUP]
-            g = f.create_group(GROUP)
-            ids = [str(i) for i in values.index]
-            g.create_dataset("recording_id", data=np.array(ids, dtype=object), dtype=str_dt)
-            g.create_dataset(
-                "fingerprint",
-                data=np.array([fingerprints[i] for i in ids], dtype=object),
-                dtype=str_dt,
-            )
-            g.create_dataset(
-                "columns", data=np.array(list(values.columns), dtype=object), dtype=str_dt
-            )
-            data = values.to_numpy(dtype=float)
-            opts = {"compression": "gzip", "shuffle": True} if data.size else {}
-            g.create_dataset("values", data=data, **opts)
-            g.attrs.update(
+            write_feature_rows(
+                f,
+                values,
+                fingerprints,
                 {
                     "feature_set_version": FEATURE_SET_VERSION,
                     "config_digest": config.digest,
                     "config": json.dumps(config.to_dict(), sort_keys=True),
                     "computed_utc": utc_now(),
                     "bearing_version": versions()["bearing"],
-                    "n_runs": len(ids),
-                    "n_columns": len(values.columns),
-                }
+                },
             )
 
 
