@@ -642,8 +642,8 @@ MUTANTS: tuple[Mutant, ...] = (
     Mutant(
         "dataset.stale_feature_rows_carried",
         "bearing_cli/dataset/feature_rows.py",
-        "        if rid in run_attrs and stored.fingerprints[rid] == fingerprint(run_attrs[rid])\n",
-        "        if rid in run_attrs\n",
+        "rid in run_attrs and fp == fingerprint(run_attrs[rid])\n",
+        "rid in run_attrs\n",
         (f"{CF}::test_a_sweep_that_rewrites_the_dataset_keeps_the_current_feature_rows",),
     ),
     Mutant(

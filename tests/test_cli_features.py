@@ -7,7 +7,7 @@ import pytest
 from typer.testing import CliRunner
 
 from bearing_cli.cli import app
-from bearing_cli.dataset import OutputLock, load
+from bearing_cli.dataset import OutputLock, feature_rows, load
 from bearing_cli.features import FEATURE_SET_VERSION, FeatureConfig
 from bearing_cli.features.table import extract_dataset, read_feature_group
 from bearing_cli.runner import run_sweep
@@ -102,12 +102,16 @@ def test_features_end_to_end(dataset, tmp_path):
     assert "outer_ring.accel_x:norm_p0.5_a0" not in pd.read_parquet(out).columns
 
 
-def test_a_sweep_that_rewrites_the_dataset_keeps_the_current_feature_rows(dataset, tmp_path):
+def test_a_sweep_that_rewrites_the_dataset_keeps_the_current_feature_rows(
+    dataset, tmp_path, monkeypatch
+):
     """Cron keeps a dataset current with ``bearing sweep`` then ``bearing features``. A
     sweep that adds runs writes the dataset anew; the feature rows of the runs it kept come
     along unchanged, so the next ``features`` computes only the new runs. Rows of runs the
     config drops do not, nor those of runs simulated again (``--recompute``), whether the
-    dataset stays one file or is spread over shards."""
+    dataset stays one file or is spread over shards. (The rows are copied 3 at a time
+    here, so that the copy crosses its blocks.)"""
+    monkeypatch.setattr(feature_rows, "COPY_ROWS", 3)
     data = fresh_copy(dataset, tmp_path)
     assert "4 computed, 0 current" in invoke("features", data, "-o", tmp_path / "a.csv").stdout
     before = read_feature_group(data)

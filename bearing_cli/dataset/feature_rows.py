@@ -28,6 +28,7 @@ import numpy as np
 import pandas as pd
 
 GROUP = "features"
+COPY_ROWS = 4096  # rows of values read at a time when a sweep carries them over
 
 
 def fingerprint(attrs: Mapping) -> str:
@@ -42,7 +43,6 @@ class StoredFeatures:
     fingerprints: dict[str, str]
     version: str
     digest: str
-    attrs: dict  # the group's attributes as stored
 
 
 def read_feature_group(path: str | Path) -> StoredFeatures | None:
@@ -65,7 +65,6 @@ def read_feature_group(path: str | Path) -> StoredFeatures | None:
                 fingerprints=dict(zip(ids, fps, strict=True)),
                 version=str(g.attrs.get("feature_set_version", "")),
                 digest=str(g.attrs.get("config_digest", "")),
-                attrs=dict(g.attrs),
             )
     except (OSError, KeyError, ValueError):
         return None
@@ -77,35 +76,74 @@ def write_feature_rows(
     """Replace the ``/features`` group of the open file ``f``: the rows of ``values``
     (index: run ids), their fingerprints, and the group's attributes ``attrs`` (with
     ``n_runs`` and ``n_columns`` set from ``values``)."""
+    ids = [str(i) for i in values.index]
+    g = _create_group(f, ids, [fingerprints[i] for i in ids], list(values.columns), attrs)
+    data = values.to_numpy(dtype=float)
+    g.create_dataset("values", data=data, **_compression(data.size))
+
+
+def _create_group(f: h5py.File, ids, fingerprints, columns, attrs: Mapping) -> h5py.Group:
+    """A new ``/features`` group in ``f`` (replacing one) with everything but the values."""
     str_dt = h5py.string_dtype()
     if GROUP in f:
         del f[GROUP]
     g = f.create_group(GROUP)
-    ids = [str(i) for i in values.index]
-    g.create_dataset("recording_id", data=np.array(ids, dtype=object), dtype=str_dt)
-    g.create_dataset(
-        "fingerprint", data=np.array([fingerprints[i] for i in ids], dtype=object), dtype=str_dt
-    )
-    g.create_dataset("columns", data=np.array(list(values.columns), dtype=object), dtype=str_dt)
-    data = values.to_numpy(dtype=float)
-    opts = {"compression": "gzip", "shuffle": True} if data.size else {}
-    g.create_dataset("values", data=data, **opts)
-    g.attrs.update({**attrs, "n_runs": len(ids), "n_columns": len(values.columns)})
+    for name, strings in (
+        ("recording_id", ids),
+        ("fingerprint", fingerprints),
+        ("columns", columns),
+    ):
+        g.create_dataset(name, data=np.array(list(strings), dtype=object), dtype=str_dt)
+    g.attrs.update({**attrs, "n_runs": len(ids), "n_columns": len(columns)})
+    return g
+
+
+def _compression(size: int) -> dict:
+    return {"compression": "gzip", "shuffle": True} if size else {}
 
 
 def carry_current_rows(previous: Path, f: h5py.File, run_attrs: Mapping[str, Mapping]) -> int:
     """Copy into the open file ``f`` the rows of ``previous``'s ``/features`` group that
     are current for the runs ``run_attrs`` (run id -> its group's attributes) of the file
-    being written; returns how many. Nothing is written when ``previous`` has no readable
-    group or none of its rows is current."""
-    stored = read_feature_group(previous) if Path(previous).is_file() else None
-    if stored is None:
+    being written; returns how many. The values are copied ``COPY_ROWS`` rows at a time,
+    so a sweep's memory does not grow with the stored table. Nothing is written when
+    ``previous`` has no readable group or none of its rows is current."""
+    if not Path(previous).is_file():
         return 0
-    keep = [
-        rid
-        for rid in stored.values.index
-        if rid in run_attrs and stored.fingerprints[rid] == fingerprint(run_attrs[rid])
-    ]
-    if keep:
-        write_feature_rows(f, stored.values.loc[keep], stored.fingerprints, stored.attrs)
-    return len(keep)
+    try:
+        with h5py.File(previous, "r") as old:
+            if GROUP not in old:
+                return 0
+            g = old[GROUP]
+            ids = g["recording_id"].asstr()[()]
+            fps = g["fingerprint"].asstr()[()]
+            keep = np.array(
+                [
+                    rid in run_attrs and fp == fingerprint(run_attrs[rid])
+                    for rid, fp in zip(ids, fps, strict=True)
+                ],
+                dtype=bool,
+            )
+            if not keep.any():
+                return 0
+            columns = g["columns"].asstr()[()]
+            values = g["values"]
+            new = _create_group(f, ids[keep], fps[keep], columns, dict(g.attrs))
+            n_kept = int(keep.sum())
+            out = new.create_dataset(
+                "values",
+                shape=(n_kept, columns.size),
+                dtype=float,
+                **_compression(n_kept * columns.size),
+            )
+            written = 0
+            for start in range(0, keep.size, COPY_ROWS):
+                chosen = keep[start : start + COPY_ROWS]
+                block = values[start : start + chosen.size][chosen]
+                out[written : written + block.shape[0]] = block
+                written += block.shape[0]
+            return n_kept
+    except (OSError, KeyError, ValueError):  # an unreadable group: the next run recomputes
+        if GROUP in f:
+            del f[GROUP]
+        return 0
