@@ -116,9 +116,11 @@ def work_lanes(n_balls: int) -> int:
     from 4 iterations on (9 balls: 12 lanes, 3 vector iterations; 16 lanes take 1-4 % more
     instructions, 10 leave 2 iterations scalar: docs/speed.md, session 9). On AVX-512 (8
     doubles a vector) session 5 found them vectorised only from 16 iterations on, so
-    there the rule stays at least 16 lanes in multiples of 8 (not re-measured since). The
-    padding lanes hold a ball far outside the bearing, so they carry no force: the
-    records do not depend on the padding."""
+    there the rule is at least 16 lanes in multiples of 8. Session 17 measured it again on
+    a Zen 4 VM: 12 lanes there take 1.2-1.4x the time of 16, and 12 lanes in 4-double
+    vectors (LLVM's ``prefer-256-bit``) gain nothing (-9 to +10 %). The padding lanes
+    hold a ball far outside the bearing, so they carry no force: the records do not
+    depend on the padding."""
     from llvmlite import binding  # here: this module does not import numba otherwise
     from numba.core import config
 
