@@ -199,3 +199,14 @@ def test_evaluate_reads_a_built_bearing_datasets_folder(tmp_path):
     # 2 s excerpts in 1 s windows, the 48 kHz one resampled: 2 windows each
     assert result.output.splitlines()[-1].endswith("windows=8")
     assert "cwru_097" in result.output
+
+
+def test_a_window_longer_than_every_recording_exits_2_naming_the_data_once(tmp_path):
+    from test_realdata import _built_cwru
+
+    folder = _built_cwru(tmp_path / "bd")
+    model = save_model(train(feature_table(), FeatureConfig(), "d"), tmp_path / "m.joblib")
+    line = one_line(
+        CliRunner().invoke(app, ["evaluate", str(model), str(folder), "--window-s", "10"])
+    )
+    assert line == f"error: {folder}: no recording holds a whole window of 10 s"

@@ -89,7 +89,7 @@ def evaluate_model(
         feats["channel"] = source.channel
         tables.append(feats[["recording_id", "fault_type", "window", "channel", "predicted"]])
     if not tables:
-        raise ValueError(f"{data}: no recording holds a whole window of {window_s:g} s")
+        raise ValueError(f"no recording holds a whole window of {window_s:g} s")
     return Evaluation(pd.concat(tables, ignore_index=True))
 
 
