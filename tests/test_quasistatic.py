@@ -224,7 +224,7 @@ def _joint_residual_by_arrays(u_um, p, e, push, r_mid):
     qi, qo, ni, no = quasistatic._contacts(balls, inner_xy, outer_xy, p)
     f_inner = p.inner_force_n - p.inner_support_n_per_m * inner_xy - (qi[:, None] * ni).sum(0)
     f_outer = p.outer_force_n - p.outer_support_n_per_m * outer_xy + (qo[:, None] * no).sum(0)
-    f_balls = qo * np.einsum("ij,ij->i", no, e) - qi * np.einsum("ij,ij->i", ni, e) - push
+    f_balls = qo * quasistatic._dot(no, e.T) - qi * quasistatic._dot(ni, e.T) - push
     return np.concatenate([f_inner, f_outer, f_balls])
 
 
@@ -237,7 +237,7 @@ def test_the_compiled_balances_equal_the_array_formula_bit_for_bit(cwru_start):
     p, s, _ = cwru_start
     psi = np.asarray(p.ball_angles_rad, dtype=float)
     e = np.stack([np.cos(psi), np.sin(psi)], axis=1)
-    push = p.centrifugal_n + e @ p.ball_weight_n
+    push = p.centrifugal_n + quasistatic._dot(e, p.ball_weight_n)
     r_mid = 0.5 * (p.inner_race_radius_m + p.outer_race_radius_m)
     start = np.concatenate(
         [s.inner_xy_m * 1e6, s.outer_xy_m * 1e6, (np.hypot(*s.ball_xy_m.T) - r_mid) * 1e6]
@@ -250,7 +250,11 @@ def test_the_compiled_balances_equal_the_array_formula_bit_for_bit(cwru_start):
         j = int(rng.integers(len(psi)))
         r = r_mid + u[4 + j] * 1e-6
         qi, qo, ni, no = quasistatic._contacts(r * e[j], u[:2] * 1e-6, u[2:4] * 1e-6, p)
-        by_arrays = float(qo * (no @ e[j]) - qi * (ni @ e[j]) - push[j])
+        # the dot products written out, as the package writes them (quasistatic._dot): a
+        # BLAS `@` sums in its CPU's own way (with fused multiply-adds on AVX-512)
+        along_o = no[0] * e[j, 0] + no[1] * e[j, 1]
+        along_i = ni[0] * e[j, 0] + ni[1] * e[j, 1]
+        by_arrays = float(qo * along_o - qi * along_i - push[j])
         races = quasistatic._races(p)
         compiled_ball = quasistatic._ball_balance(r, *e[j], *(u[:4] * 1e-6), push[j], races)
         assert compiled_ball == by_arrays
