@@ -48,6 +48,7 @@ with the error norm of ``integrator``; the step does not grow right after a reje
 
 from __future__ import annotations
 
+from fractions import Fraction
 from typing import NamedTuple
 
 import numpy as np
@@ -93,13 +94,43 @@ _GAMMA = np.array(
 )
 _B = np.array([2.4212380706095346e-01, -1.2232505839045147e00, 1.5452602553351020e00, GAMMA])
 _B_HAT = np.array([3.7810903145819369e-01, -9.6042292212423178e-02, 0.5, 2.1793326075422950e-01])
-# the transformed coefficients (Hairer & Wanner IV.7): a = alpha Gamma^-1,
-# c = diag(1/gamma) - Gamma^-1, m = b Gamma^-1
-_GAMMA_INV = np.linalg.inv(_GAMMA)
-A = _ALPHA @ _GAMMA_INV
-C = np.diag(1.0 / np.diag(_GAMMA)) - _GAMMA_INV
-M = _B @ _GAMMA_INV
-E = (_B - _B_HAT) @ _GAMMA_INV
+
+
+def _exact_lower_inverse(g: list[list[Fraction]]) -> list[list[Fraction]]:
+    """The inverse of a lower-triangular matrix, exactly (forward substitution)."""
+    n = len(g)
+    inv = [[Fraction(0)] * n for _ in range(n)]
+    for j in range(n):
+        inv[j][j] = 1 / g[j][j]
+        for i in range(j + 1, n):
+            inv[i][j] = -sum(g[i][k] * inv[k][j] for k in range(j, i)) / g[i][i]
+    return inv
+
+
+def _transformed_coefficients():
+    """``a = alpha Gamma^-1``, ``c = diag(1/gamma) - Gamma^-1``, ``m = b Gamma^-1`` and
+    ``m - m^`` (Hairer & Wanner IV.7), in exact rational arithmetic on the doubles above,
+    each rounded once. ``np.linalg.inv`` and ``@`` sum in the order of the CPU's BLAS
+    kernel and gave other last bits on AVX-512, AVX2 and SSE3 kernels (docs/model.md §16):
+    the compiled integrator freezes these arrays, so every step of a ``ros34pw2`` run
+    depended on the machine that compiled it."""
+    exact = lambda rows: [[Fraction(float(x)) for x in row] for row in rows]  # noqa: E731
+    alpha, gamma = exact(_ALPHA), exact(_GAMMA)
+    b, b_hat = exact([_B])[0], exact([_B_HAT])[0]
+    inv = _exact_lower_inverse(gamma)
+    n = len(gamma)
+
+    def times_inv(row):
+        return [sum(row[k] * inv[k][j] for k in range(n)) for j in range(n)]
+
+    a = [times_inv(row) for row in alpha]
+    c = [[(1 / gamma[i][i] if i == j else 0) - inv[i][j] for j in range(n)] for i in range(n)]
+    m = times_inv(b)
+    e = times_inv([bi - bh for bi, bh in zip(b, b_hat, strict=True)])
+    return tuple(np.array(x, dtype=float) for x in (a, c, m, e))
+
+
+A, C, M, E = _transformed_coefficients()
 N_STAGES = 4
 
 # Velocity scale (m/s) of the error test on the rings' centres (simulation.tolerances):

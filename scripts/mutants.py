@@ -647,6 +647,14 @@ MUTANTS: tuple[Mutant, ...] = (
         (f"{CF}::test_a_sweep_that_rewrites_the_dataset_keeps_the_current_feature_rows",),
     ),
     Mutant(
+        "rosenbrock.coefficients_by_blas",
+        "bearing_cli/rosenbrock.py",
+        "A, C, M, E = _transformed_coefficients()\n",
+        "_GI = np.linalg.inv(_GAMMA)\nA, C, M, E = (_ALPHA @ _GI, np.diag(1.0 / np.diag(_GAMMA))"
+        " - _GI, _B @ _GI, (_B - _B_HAT) @ _GI)\n",
+        (f"{TR}::test_coefficients_are_the_tableau_transformed_exactly",),
+    ),
+    Mutant(
         "dataset.ids_ignore_the_seed",
         IDENT,
         '        parts = {**self._parts, "seed": canonical_json(seed)}\n',

@@ -82,6 +82,15 @@ BUILD_PATH = [
     "sweep.py",
     "fft.py",
     *sorted(str(p.relative_to(PACKAGE)) for p in (PACKAGE / "faults").glob("*.py")),
+    # the integrators and the kernel: their module-level constants are numpy's (the compiled
+    # code freezes them), as ros34pw2's coefficients by BLAS were until session 17
+    "integrator.py",
+    "imex.py",
+    "rosenbrock.py",
+    "step_control.py",
+    "contact_jacobian.py",
+    "arrow.py",
+    *sorted(str(p.relative_to(PACKAGE)) for p in (PACKAGE / "kernel").glob("*.py")),
 ]
 # elementary functions of libm / numpy's SIMD loops, BLAS and LAPACK products, and numpy
 # helpers built on them

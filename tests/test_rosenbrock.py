@@ -70,6 +70,37 @@ def test_third_order_with_any_jacobian(jacobian):
     assert np.all(np.abs(ratios / 8.0 - 1.0) < 0.3), ratios
 
 
+def test_coefficients_are_the_tableau_transformed_exactly():
+    """``a = alpha Gamma^-1``, ``c = diag(1/gamma) - Gamma^-1``, ``m = b Gamma^-1`` and
+    ``m - m^ = (b - b^) Gamma^-1`` of the published doubles, computed at 50 digits (mpmath)
+    and rounded once: each coefficient is that double exactly, so no CPU's BLAS kernel
+    enters them (LAPACK's inverse had left ~1e-16 above the diagonal and moved a_21 = 2 by
+    one ulp). The mpmath value is within 1e-50 of the exact rational one, far inside half
+    an ulp."""
+    import mpmath
+
+    mpmath.mp.dps = 50
+    r = rosenbrock
+    gamma_inv = mpmath.matrix(r._GAMMA.tolist()) ** -1
+    n = r.N_STAGES
+
+    def rounded(matrix) -> np.ndarray:
+        return np.array(
+            [[float(matrix[i, j]) for j in range(matrix.cols)] for i in range(matrix.rows)]
+        )
+
+    a = rounded(mpmath.matrix(r._ALPHA.tolist()) * gamma_inv)
+    c = rounded(mpmath.diag([1 / mpmath.mpf(r._GAMMA[i, i]) for i in range(n)]) - gamma_inv)
+    m = rounded(mpmath.matrix([r._B.tolist()]) * gamma_inv)[0]
+    b_minus_b_hat = [mpmath.mpf(b) - mpmath.mpf(bh) for b, bh in zip(r._B, r._B_HAT, strict=True)]
+    e = rounded(mpmath.matrix([b_minus_b_hat]) * gamma_inv)[0]
+    np.testing.assert_array_equal(r.A, a)
+    np.testing.assert_array_equal(r.C, c)
+    np.testing.assert_array_equal(r.M, m)
+    np.testing.assert_array_equal(r.E, e)
+    assert r.A[1, 0] == 2.0 and not np.triu(r.A).any() and not np.triu(r.C, 1).any()
+
+
 def test_l_stable_and_stiffly_accurate():
     """L-stability is what damps the ball's contact modes instead of resolving them: the
     stability function R(z) = 1 + b^T (I - z (alpha + Gamma))^-1 z 1 vanishes at
