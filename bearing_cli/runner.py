@@ -139,7 +139,10 @@ class LogLines:
 
 
 def format_duration(seconds: float) -> str:
-    """``42 s``, ``3 min 05 s``, ``2 h 07 min``."""
+    """``42 s``, ``3 min 05 s``, ``2 h 07 min``; ``< 1 s`` for what rounds to 0 s but
+    is not nothing."""
+    if 0 < seconds < 0.5:
+        return "< 1 s"
     seconds = int(round(seconds))
     if seconds < 60:
         return f"{seconds} s"

@@ -224,6 +224,16 @@ def test_value_text_of_structures():
     assert value_text([fault]) == "waviness inner_race amplitude_um=0.5"
     assert value_text(json.dumps([fault], sort_keys=True)) == value_text([fault])
     assert value_text({"b": [1.25, 2], "a": 1}) == "a=1 b=1.25; 2"
+    pit = {"kind": "local_defect", "surface": "inner_race", "shape": "pit", "width_mm": 0.5334}
+    assert value_text([fault, pit]).endswith("; local_defect inner_race shape=pit width_mm=0.5334")
     assert value_text([]) == "[]" and value_text(0.1 + 0.2) == "0.3"
     assert value_text("[not json") == "[not json"
     assert len(value_text("x" * 100)) == CELL_CHARS
+
+
+def test_durations_read_as_people_write_them():
+    from bearing_cli.runner import format_duration
+
+    assert format_duration(0.0) == "0 s" and format_duration(0.3) == "< 1 s"
+    assert format_duration(0.6) == "1 s" and format_duration(42.4) == "42 s"
+    assert format_duration(185) == "3 min 05 s" and format_duration(7620) == "2 h 07 min"

@@ -140,8 +140,10 @@ def structured_text(value) -> str:
     different surfaces differ early in the text; list items joined by ``; ``."""
     if isinstance(value, list):
         return "; ".join(structured_text(v) for v in value) if value else "[]"
+    if isinstance(value, float):
+        return f"{value:.6g}"
     if not isinstance(value, dict):
-        return f"{value:.6g}" if isinstance(value, float) else json.dumps(value)
+        return value if isinstance(value, str) else json.dumps(value)
     head = [str(value[k]) for k in ("kind", "surface") if k in value and "kind" in value]
     rest = [
         f"{k}={structured_text(v)}"
