@@ -20,6 +20,12 @@ machine, each in a subprocess:
   again, into a cache of its own) -- ``NUMBA_CPU_NAME=generic``: LLVM code for a generic
   x86-64.
 
+Without ``--fresh-cache`` the other variations load the compiled code that the first of
+them cached; the integrators freeze module-level arrays (coefficients) into it, so arrays
+that a variation would compute otherwise are not seen. ``--fresh-cache`` (slow) compiles
+every variation into a cache of its own; it found ros34pw2's BLAS-made coefficients in
+session 17 (docs/integrators.md).
+
 Each subprocess runs the same short scenarios (``cases``: the shipped configs' first runs,
 the calibrated CWRU rig with its housing and sensor path, every fault kind, a preload, a
 speed ramp, noise, the implicit integrators and a sampled sweep plan) and hashes every
@@ -332,11 +338,15 @@ def run_worker(out: Path, only: list[str] | None, duration_s: float, features: b
 
 
 # --- the driver: every variation in its subprocess, then the report -------------------
-def variation_env(variation: Variation, cache_dir: Path) -> dict[str, str]:
-    """The subprocess's environment: ours with the variation's settings (and a numba
-    cache of its own where the variation compiles other code)."""
+def variation_env(
+    variation: Variation, cache_dir: Path, fresh_cache: bool = False
+) -> dict[str, str]:
+    """The subprocess's environment: ours with the variation's settings, and a numba cache
+    of its own where the variation compiles other code or ``fresh_cache`` asks for one. The
+    compiled integrators freeze module-level arrays (coefficients) as constants, so only a
+    variation that compiles afresh sees such arrays computed its own way."""
     env = {**os.environ, **variation.env}
-    if "NUMBA_CPU_NAME" in variation.env:
+    if fresh_cache or "NUMBA_CPU_NAME" in variation.env:
         env["NUMBA_CACHE_DIR"] = str(cache_dir / f"numba-{variation.name}")
     return env
 
@@ -349,6 +359,7 @@ def run_variations(
     jobs: int,
     cache_dir: Path,
     features: bool = True,
+    fresh_cache: bool = False,
 ) -> dict[str, dict]:
     """Run the worker once per variation (``jobs`` at a time); ``name -> its JSON``."""
     pending, running, results = list(variations), [], {}
@@ -359,7 +370,8 @@ def run_variations(
             args += ["--duration", repr(duration_s)] + sum((["-k", w] for w in only or []), [])
             args += [] if features else ["--no-features"]
             print(f":: {v.name} ({v.what})", flush=True)
-            running.append((v, subprocess.Popen(args, env=variation_env(v, cache_dir))))
+            env = variation_env(v, cache_dir, fresh_cache)
+            running.append((v, subprocess.Popen(args, env=env)))
         v, process = running.pop(0)
         if process.wait() != 0:
             raise SystemExit(f"{v.name}: the worker failed (exit {process.returncode})")
@@ -451,6 +463,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--no-features", dest="features", action="store_false", help="stop at the record"
     )
+    parser.add_argument(
+        "--fresh-cache",
+        action="store_true",
+        help="every variation compiles into a numba cache of its own (slow)",
+    )
     parser.add_argument("--list", action="store_true", help="list the cases and stop")
     worker = sub.add_parser("worker", help="hash every case in this environment into OUT")
     worker.add_argument("out", type=Path)
@@ -474,7 +491,14 @@ def main(argv: list[str] | None = None) -> int:
         directory = args.keep or Path(tmp)
         directory.mkdir(parents=True, exist_ok=True)
         results = run_variations(
-            variations, directory, args.only, args.duration, args.jobs, directory, args.features
+            variations,
+            directory,
+            args.only,
+            args.duration,
+            args.jobs,
+            directory,
+            args.features,
+            args.fresh_cache,
         )
         return 1 if report(results, variations) else 0
 
