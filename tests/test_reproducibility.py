@@ -82,8 +82,8 @@ BUILD_PATH = [
     "sweep.py",
     "fft.py",
     *sorted(str(p.relative_to(PACKAGE)) for p in (PACKAGE / "faults").glob("*.py")),
-    # the integrators and the kernel: their module-level constants are numpy's (the compiled
-    # code freezes them), as ros34pw2's coefficients by BLAS were until session 17
+    # the integrators and the kernel: their compiled code freezes their module-level arrays,
+    # so those must not come from BLAS either (ros34pw2's coefficients did until session 17)
     "integrator.py",
     "imex.py",
     "rosenbrock.py",
