@@ -181,22 +181,18 @@ def test_sweep_then_info(tmp_path):
     assert result.exit_code == 2 and "is not an HDF5 file" in result.output
 
 
-FAULT_SETS = """\
-name: cli faults
-bearing: "6003"
-operating: {shaft_speed_hz: 100, radial_load_n: 100}
-sensor: {sample_rate_hz: 20000}
-simulation: {duration_s: 0.005, warmup_s: 0.002}
-seed: 1
-sweep:
-  grid:
+# GOOD's scenario swept over three fault sets instead of two speeds
+FAULT_SETS = GOOD.replace(
+    "    operating.shaft_speed_hz: [80, 120]\n",
+    """\
     faults:
       - []
       - [{kind: local_defect, surface: outer_race, position_deg: 270, width_mm: 0.2},
          {kind: local_defect, surface: inner_race, position_deg: 0, width_mm: 0.2}]
       - [{kind: local_defect, surface: outer_race, position_deg: 270, width_mm: 0.2},
          {kind: local_defect, surface: inner_race, position_deg: 0, width_mm: 0.3}]
-"""
+""",
+)
 
 
 def test_info_counts_and_names_swept_fault_sets(tmp_path):
@@ -205,6 +201,7 @@ def test_info_counts_and_names_swept_fault_sets(tmp_path):
     characters a cell shows: they read alike but count as two (cut to a cell's length
     first, as JSON, they were counted as one)."""
     cfg = tmp_path / "cfg.yaml"
+    assert FAULT_SETS != GOOD
     cfg.write_text(FAULT_SETS)
     out = tmp_path / "out.h5"
     result = invoke("sweep", cfg, "-o", out, "-j", "1", "--no-progress")
