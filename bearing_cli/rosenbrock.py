@@ -114,7 +114,10 @@ def _transformed_coefficients():
     kernel and gave other last bits on AVX-512, AVX2 and SSE3 kernels (docs/model.md §16):
     the compiled integrator freezes these arrays, so every step of a ``ros34pw2`` run
     depended on the machine that compiled it."""
-    exact = lambda rows: [[Fraction(float(x)) for x in row] for row in rows]  # noqa: E731
+
+    def exact(rows) -> list[list[Fraction]]:  # a double's exact binary value
+        return [[Fraction(float(x)) for x in row] for row in rows]
+
     alpha, gamma = exact(_ALPHA), exact(_GAMMA)
     b, b_hat = exact([_B])[0], exact([_B_HAT])[0]
     inv = _exact_lower_inverse(gamma)
