@@ -32,8 +32,7 @@ import h5py
 import numpy as np
 import pandas as pd
 
-from ..dataset.feature_rows import (  # noqa: F401  (GROUP, StoredFeatures: re-exported)
-    GROUP,
+from ..dataset.feature_rows import (
     StoredFeatures,
     fingerprint,
     read_feature_group,
